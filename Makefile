@@ -1,0 +1,56 @@
+# skillpaper: build, test and benchmark entry points.
+#   make venv   create .venv and install the package with [test,book] extras
+#   make test   lint + format check + unit tests + every notebook under nbmake (smoke scale)
+#   make book   build the executed Jupyter Book at paper scale into _build/html
+#   make bench  run the benchmarks
+#   make clean  remove build and cache artefacts (keeps .venv); distclean also removes .venv
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/install.stamp
+
+export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
+
+.PHONY: venv test book bench clean distclean
+
+venv: $(STAMP)
+
+# Redone only when pyproject.toml changes (or the venv is missing).
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+	$(PY) -m pip install -e ".[test,book]"
+	touch $@
+
+test: venv
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	SKILLPAPER_SCALE=smoke $(PY) -m pytest tests
+	@if [ -n "$$(find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)" ]; then \
+		echo "SKILLPAPER_SCALE=smoke $(PY) -m pytest --nbmake --nbmake-timeout=600 book"; \
+		SKILLPAPER_SCALE=smoke $(PY) -m pytest --nbmake --nbmake-timeout=600 book; \
+	else \
+		echo "no notebooks under book/ yet: skipping nbmake"; \
+	fi
+
+book: venv
+	@if [ -f _toc.yml ]; then \
+		echo "SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going"; \
+		SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going; \
+	else \
+		echo "no _toc.yml yet: running $(PY) -m skillpaper"; \
+		$(PY) -m skillpaper; \
+	fi
+
+bench: venv
+	$(PY) -m benchmarks
+
+clean:
+	rm -rf _build .pytest_cache .ruff_cache .hypothesis .numba_cache .skillpaper_cache
+	rm -rf *.egg-info benchmarks/out
+	find . -path ./$(VENV) -prune -o \
+		\( -name __pycache__ -o -name .ipynb_checkpoints \) -type d -print0 | xargs -0 -r rm -rf
+
+distclean: clean
+	rm -rf $(VENV)

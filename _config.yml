@@ -1,0 +1,66 @@
+# Jupyter Book v1 configuration for skillpaper.
+# Reference: https://jupyterbook.org/v1/customize/config.html
+
+title: "skillpaper: Selective exploration exploiting skills, reproduced"
+author: skillpaper contributors
+copyright: "skillpaper contributors"
+logo: ""
+
+# Only pages listed in _toc.yml are built; everything else is ignored.
+only_build_toc_files: true
+exclude_patterns:
+  - _build
+  - .venv
+  - "**.ipynb_checkpoints"
+  - README.md
+  - benchmarks
+  - tests
+
+#######################################################################################
+# Execution (mapped by jupyter-book onto MyST-NB's nb_execution_* settings)
+execute:
+  execute_notebooks: cache   # nb_execution_mode; outputs cached in _build/.jupyter_cache
+  timeout: 3600              # nb_execution_timeout, seconds per cell
+  allow_errors: false        # nb_execution_allow_errors: a raising cell stops the notebook
+  raise_on_error: true       # nb_execution_raise_on_error: an execution error fails the build
+  show_tb: true              # nb_execution_show_tb: print the traceback in the build log
+  run_in_temp: false         # cwd is the notebook's own folder (book/)
+  stderr_output: show
+
+#######################################################################################
+# Parsing
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - colon_fence
+    - dollarmath
+
+#######################################################################################
+# Citations (sphinxcontrib-bibtex)
+bibtex_bibfiles:
+  - references.bib
+
+#######################################################################################
+# HTML
+repository:
+  url: https://github.com/skillpaper/skillpaper  # placeholder; no repository buttons are shown
+  branch: main
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: classic
+
+#######################################################################################
+# Sphinx
+sphinx:
+  recursive_update: true   # merge the keys below into jupyter-book's defaults, do not replace them
+  config:
+    bibtex_reference_style: label   # in-text citations show the entry's label, e.g. [SPS99]
+    bibtex_default_style: alpha     # author-initials+year labels, stable whatever the citation order
+    html_theme_options:
+      use_download_button: true

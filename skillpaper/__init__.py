@@ -1,0 +1,48 @@
+"""skillpaper: a reproducible companion to Masuyama, Yamashita & Asama, "Selective
+Exploration Exploiting Skills in Hierarchical Reinforcement Learning Framework".
+
+The grid world with its sensors (:mod:`skillpaper.environment`), the affine invariant
+feature of eqs. (1)-(3) (:mod:`skillpaper.invariant_feature`), skills and options
+(:mod:`skillpaper.skills`, :mod:`skillpaper.options`), the three learners
+(:mod:`skillpaper.q_learning`, :mod:`skillpaper.options`, :mod:`skillpaper.proposed`) and
+the protocol of Sec. IV-B (:mod:`skillpaper.protocol`).
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("skillpaper")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+source"
+
+from .config import CHOICES, PaperConfig
+from .environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
+from .invariant_feature import invariant_feature
+from .options import Options, build_options
+from .protocol import METHODS, Results, Trial, prepare_trial, run_experiment, run_protocol
+from .skills import Skill, acquire_skill, feature_sequence
+
+__all__ = [
+    "__version__",
+    "PaperConfig",
+    "CHOICES",
+    "UP",
+    "RIGHT",
+    "DOWN",
+    "LEFT",
+    "ACTION_NAMES",
+    "Room",
+    "generate_room",
+    "invariant_feature",
+    "Skill",
+    "acquire_skill",
+    "feature_sequence",
+    "Options",
+    "build_options",
+    "METHODS",
+    "Trial",
+    "Results",
+    "prepare_trial",
+    "run_experiment",
+    "run_protocol",
+]

@@ -1,0 +1,272 @@
+"""All settings of a reproduction in one frozen, validated dataclass.
+
+Every field carries a docstring naming where it comes from: a section of the paper
+("Sec. IV-A") or an item of the project's specification ("SPEC §2", tagged [paper] or
+[choice]). Variants are made with :func:`dataclasses.replace`, which re-runs validation::
+
+    from dataclasses import replace
+    cfg = replace(PaperConfig(), beta=0.0)
+
+Invalid values raise :class:`ValueError` naming the field and what is allowed; nothing is
+clamped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+
+__all__ = ["PaperConfig", "CHOICES"]
+
+#: Allowed values of every string-valued [choice] field.
+CHOICES: dict[str, tuple[str, ...]] = {
+    "reward_rule": ("additive", "exclusive"),
+    "odometer_origin": ("episode_start", "skill_start"),
+    "odometer_metric": ("euclidean", "manhattan"),
+    "singular_handling": ("pinv", "ridge"),
+    "skill_acceptance": ("no_revisit", "shortest"),
+    "option_termination": ("area_or_goal", "area_exit"),
+    "skill_source": ("acquired", "random", "other_goal"),
+}
+
+
+@dataclass(frozen=True)
+class PaperConfig:
+    """Settings of the paper's experiment (Sec. IV-A) and of every interpretation (SPEC).
+
+    Defaults are the paper's values where it gives them and the project's documented
+    choice where it does not.
+    """
+
+    # --- 1. Grid world -------------------------------------------------------------
+    room_size: int = 15
+    """Interior cells per side of the test room; start (1,1), goal (room_size, room_size).
+    Sec. IV-A, SPEC §1 [paper]."""
+    n_obstacles: int = 30
+    """Obstacles in the test room, on cells 2..room_size-1 of both axes. SPEC §1 [choice]
+    (the paper says "multiple")."""
+    goal_reward: float = 5.0
+    """Extrinsic reward at the destination. Sec. IV-A [paper]."""
+    collision_reward: float = -1.0
+    """Extrinsic reward for a collision with a wall or obstacle. Sec. IV-A [paper]."""
+    step_reward: float = -0.1
+    """Extrinsic reward for each action execution. Sec. IV-A [paper]."""
+    reward_rule: str = "additive"
+    """How the three rewards combine. ``"additive"``: every action costs ``step_reward``, a
+    collision adds ``collision_reward``, entering the goal adds ``goal_reward``;
+    ``"exclusive"``: a step earns exactly one of them (goal, else collision, else step).
+    SPEC §1 [choice]."""
+
+    # --- 2. Sensors and feature vector ------------------------------------------------
+    sensor_range: int = 2
+    """Cells each of the four range sensors detects. Sec. IV-A [paper]."""
+    odometer_origin: str = "episode_start"
+    """Origin of the odometer xi_1: the episode's initial cell or the cell where the current
+    skill started. SPEC §2 [choice]."""
+    odometer_metric: str = "euclidean"
+    """Metric of the odometer xi_1: ``"euclidean"`` or ``"manhattan"``. SPEC §2 [choice]."""
+
+    # --- 3. Affine invariant feature ------------------------------------------------
+    singular_handling: str = "pinv"
+    """Inverse of Sigma_a + Sigma_b in eq. (1): Moore-Penrose ``"pinv"`` or ``"ridge"``
+    (Sigma_a + Sigma_b + ridge_eps * I). SPEC §3 [choice]."""
+    ridge_eps: float = 1e-3
+    """Ridge added to the covariance when ``singular_handling == "ridge"``. SPEC §3
+    [choice]; the sensitivity chapter sweeps 1e-6, 1e-3, 1e-1."""
+    pinv_rcond: float = 1e-10
+    """Eigenvalues below ``pinv_rcond * largest`` count as zero in the pseudo-inverse.
+    SPEC §3 [choice]."""
+
+    # --- 4. Skills --------------------------------------------------------------------
+    n_skills: int = 5
+    """Skills (and option policies) acquired per trial. Sec. IV-A [paper]."""
+    skill_room_size: int = 5
+    """Interior cells per side of an acquisition room; goal (5,5). Sec. IV-A [paper],
+    size SPEC §4 [choice]."""
+    skill_room_obstacles: int = 5
+    """Obstacles in an acquisition room. Sec. IV-A [paper]."""
+    skill_episodes: int = 300
+    """Q-learning budget per acquisition room before a fresh room is drawn. SPEC §4
+    [choice]."""
+    skill_acceptance: str = "no_revisit"
+    """When acquisition stops: the greedy rollout reaches the goal without revisiting a
+    cell (``"no_revisit"``) or along a shortest path (``"shortest"``). SPEC §4 [choice]."""
+    skill_source: str = "acquired"
+    """Where skills come from: ``"acquired"`` (Sec. IV-A), ``"random"`` (random action
+    sequences of the acquired lengths, M_Lambda kept) or ``"other_goal"`` (acquired for the
+    goal (skill_room_size, 1) instead). Ablation, SPEC §4 [choice]."""
+
+    # --- 5. Options baseline ------------------------------------------------------------
+    option_termination: str = "area_or_goal"
+    """An option stops on leaving its area or reaching the area's local goal
+    (``"area_or_goal"``), or only on leaving its area (``"area_exit"``). SPEC §5 [choice]."""
+    options_share_rooms: bool = True
+    """Options are built from the same acquisition rooms as the skills. SPEC §5 [choice]."""
+
+    # --- 6. Proposed method ----------------------------------------------------------
+    beta: float = 0.5
+    """Intensity of the bias of eq. (8). Sec. IV-A [paper]."""
+    rho: float = 10.0
+    """Scale of the intrinsic reward, eq. (7). Sec. IV-A [paper]."""
+    r_p: float = 2.0
+    """Peak intrinsic reward r_p^int of eq. (7). Sec. IV-A [paper]; 0 removes r_int."""
+    skill_value_init: float = 1.0
+    """Initial Q_Lambda(s, Lambda) for every state-skill pair. Sec. IV-A [paper]."""
+    skill_value_extrinsic: bool = True
+    """Include R_Lambda of eq. (6) in the target of eq. (5). Ablation switch; True is the
+    paper."""
+    skill_value_bootstrap: bool = True
+    """Include gamma^T max Q(s'', a'') in the target of eq. (5). Ablation switch; True is
+    the paper."""
+
+    # --- 7. Shared learning settings ----------------------------------------------------
+    alpha: float = 0.2
+    """Learning rate of eqs. (4) and (5). Sec. IV-A [paper]."""
+    gamma: float = 0.95
+    """Discount rate of eqs. (4)-(6) and (8). Sec. IV-A [paper]."""
+    tau0: float = 0.2
+    """Softmax temperature at episode 0: tau = tau0 * exp(-e / tau_decay). Sec. IV-A
+    [paper]."""
+    tau_decay: float = 200.0
+    """Decay constant of the temperature schedule. Sec. IV-A [paper]."""
+    tau_episode_origin: int = 0
+    """Index e of the first episode in the temperature schedule (0 or 1). SPEC §7
+    [choice]."""
+    episodes: int = 300
+    """Episodes per experiment. Sec. IV-B [paper]."""
+    max_steps: int = 300
+    """Step limit of an episode. Sec. IV-A [paper]."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            _check_type(f.name, getattr(self, f.name), f.type)
+        _positive_int("room_size", self.room_size, minimum=3)
+        eligible = max(self.room_size - 2, 0) ** 2
+        _count("n_obstacles", self.n_obstacles, eligible, "room_size")
+        for name in ("goal_reward", "collision_reward", "step_reward", "beta", "ridge_eps"):
+            _finite(name, getattr(self, name))
+        for name, allowed in CHOICES.items():
+            value = getattr(self, name)
+            if value not in allowed:
+                raise ValueError(f"{name}={value!r} is not one of {allowed}")
+        _positive_int("sensor_range", self.sensor_range, minimum=1)
+        if not self.ridge_eps > 0:
+            raise ValueError(f"ridge_eps={self.ridge_eps!r} must be > 0")
+        if not 0 < self.pinv_rcond < 1:
+            raise ValueError(f"pinv_rcond={self.pinv_rcond!r} must be in (0, 1)")
+        _positive_int("n_skills", self.n_skills, minimum=0)
+        _positive_int("skill_room_size", self.skill_room_size, minimum=3)
+        if 3 * self.skill_room_size != self.room_size and self.n_skills > 0:
+            # Fig. 8: the test room is cut into nine areas of the acquisition room's size.
+            raise ValueError(
+                f"skill_room_size={self.skill_room_size} must be room_size/3 "
+                f"(= {self.room_size / 3:g}) so that the room splits into nine areas (Fig. 8)"
+            )
+        _count(
+            "skill_room_obstacles",
+            self.skill_room_obstacles,
+            (self.skill_room_size - 2) ** 2,
+            "skill_room_size",
+        )
+        _positive_int("skill_episodes", self.skill_episodes, minimum=1)
+        for name in ("rho",):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a finite number > 0")
+        if not (math.isfinite(self.r_p) and self.r_p >= 0):
+            raise ValueError(f"r_p={self.r_p!r} must be a finite number >= 0")
+        _finite("skill_value_init", self.skill_value_init)
+        if not 0 <= self.alpha <= 1:
+            raise ValueError(f"alpha={self.alpha!r} must be in [0, 1]")
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"gamma={self.gamma!r} must be in (0, 1]")
+        if not (math.isfinite(self.tau0) and self.tau0 > 0):
+            raise ValueError(f"tau0={self.tau0!r} must be a finite number > 0")
+        if not self.tau_decay > 0:
+            raise ValueError(f"tau_decay={self.tau_decay!r} must be > 0 (inf: constant tau)")
+        if self.tau_episode_origin not in (0, 1):
+            raise ValueError(f"tau_episode_origin={self.tau_episode_origin!r} must be 0 or 1")
+        _positive_int("episodes", self.episodes, minimum=1)
+        _positive_int("max_steps", self.max_steps, minimum=1)
+
+    # ------------------------------------------------------------------------------
+    def replace(self, **changes) -> PaperConfig:
+        """A validated copy with ``changes`` applied (same as :func:`dataclasses.replace`)."""
+        unknown = sorted(set(changes) - {f.name for f in fields(self)})
+        if unknown:
+            raise ValueError(f"unknown config field(s) {unknown}; known: {field_names()}")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """The settings as a plain ``dict`` (JSON-serialisable)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> PaperConfig:
+        """Inverse of :meth:`to_dict`; unknown keys raise ``ValueError``."""
+        return cls().replace(**data)
+
+    def tau(self, episode: int) -> float:
+        """Softmax temperature of episode ``episode`` (0-based index in the run),
+        tau = tau0 * exp(-e / tau_decay), Sec. IV-A."""
+        return self.tau0 * math.exp(-(episode + self.tau_episode_origin) / self.tau_decay)
+
+
+def field_names() -> list[str]:
+    """Names of every field of :class:`PaperConfig`."""
+    return [f.name for f in fields(PaperConfig)]
+
+
+def field_doc(name: str) -> str:
+    """The docstring of field ``name`` (read from the source), for ``skillpaper config``."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(PaperConfig))
+    body = tree.body[0].body
+    for node, nxt in zip(body, body[1:], strict=False):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and getattr(node.target, "id", None) == name
+            and isinstance(nxt, ast.Expr)
+            and isinstance(nxt.value, ast.Constant)
+        ):
+            return " ".join(str(nxt.value.value).split())
+    raise ValueError(f"unknown config field {name!r}; known: {field_names()}")
+
+
+_TYPES = {"int": int, "float": (int, float), "str": str, "bool": bool}
+
+
+def _check_type(name: str, value, annotation: str) -> None:
+    expected = _TYPES[annotation]
+    ok = isinstance(value, expected)
+    if annotation in ("int", "float") and isinstance(value, bool):
+        ok = False
+    if annotation == "int" and not isinstance(value, bool):
+        try:
+            import numpy as np
+
+            ok = ok or isinstance(value, np.integer)
+        except ImportError:  # pragma: no cover
+            pass
+    if not ok:
+        raise ValueError(f"{name}={value!r} must be of type {annotation}")
+
+
+def _positive_int(name: str, value: int, minimum: int) -> None:
+    if value < minimum:
+        raise ValueError(f"{name}={value!r} must be an integer >= {minimum}")
+
+
+def _count(name: str, value: int, eligible: int, size_field: str) -> None:
+    if not 0 <= value <= eligible:
+        raise ValueError(
+            f"{name}={value!r} must be in [0, {eligible}]: obstacles go only on cells not "
+            f"bounding the wall, of which the room set by {size_field} has {eligible}"
+        )
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ValueError(f"{name}={value!r} must be a finite number")

@@ -1,0 +1,314 @@
+"""The grid world of Sec. IV-A: rooms, dynamics, rewards, sensors and the feature vector xi.
+
+Description
+    A square walled room of ``size x size`` interior cells. The agent starts in (1, 1) and
+    must reach the destination (size, size) (Sec. IV-A; (15, 15) in the test room, (5, 5) in
+    an acquisition room). Obstacles occupy single cells and never lie on cells bounding the
+    wall, so they sit on cells 2..size-1 of both axes (SPEC §1).
+Coordinates
+    (x, y), x to the right and y up, interior cells 1..size; the walls are the cells 0 and
+    size+1 (SPEC §1 [choice]). A state is the flat index ``s = y * width + x`` with
+    ``width = size + 2``, so walls and obstacles are cells of the same ``blocked`` array.
+Action space
+    ``UP = 0`` (y+1), ``RIGHT = 1`` (x+1), ``DOWN = 2`` (y-1), ``LEFT = 3`` (x-1).
+Reward
+    SPEC §1: with ``reward_rule="additive"`` every action earns ``step_reward`` (-0.1), a
+    move into a wall or obstacle leaves the agent in place and adds ``collision_reward`` (-1),
+    entering the destination adds ``goal_reward`` (+5). With ``"exclusive"`` a step earns
+    exactly one of them.
+Episode end
+    At the destination, or after ``max_steps`` actions (Sec. IV-A).
+Sensors (Sec. II, IV-A; SPEC §2)
+    An odometer (xi_1: distance from the origin cell, Euclidean or Manhattan) and four range
+    sensors, each the number of free cells before the first wall or obstacle in its direction,
+    capped at ``sensor_range`` (2); xi_2 is the sum of the four readings.
+
+The jitted helpers here (``_move``, ``_reward``, ``_odometer``) are the only implementation of
+these rules; every learner, the skill acquisition, the figures and the tests call them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "UP",
+    "RIGHT",
+    "DOWN",
+    "LEFT",
+    "ACTION_NAMES",
+    "Room",
+    "generate_room",
+    "reward_params",
+]
+
+UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
+ACTION_NAMES = ("up", "right", "down", "left")
+#: (dx, dy) of each action.
+ACTION_DELTAS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
+
+REWARD_ADDITIVE, REWARD_EXCLUSIVE = 0, 1
+METRIC_EUCLIDEAN, METRIC_MANHATTAN = 0, 1
+
+
+# ---------------------------------------------------------------------------------------
+# Kernels: the one implementation of the room's rules
+# ---------------------------------------------------------------------------------------
+@njit(cache=True, nogil=True, inline="always")
+def _offset(a, width):
+    """Flat-index offset of action ``a``."""
+    if a == 0:
+        return width
+    if a == 1:
+        return 1
+    if a == 2:
+        return -width
+    return -1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _move(blocked, s, a, width):
+    """Dynamics: the cell reached from ``s`` by action ``a`` and whether it collided.
+
+    A move into a wall or obstacle leaves the agent in place (SPEC §1)."""
+    s2 = s + _offset(a, width)
+    if blocked[s2]:
+        return s, True
+    return s2, False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _reward(collided, at_goal, rewards):
+    """Extrinsic reward of one step (Sec. IV-A, SPEC §1).
+
+    ``rewards = [step, collision, goal, rule]`` as built by :func:`reward_params`."""
+    if rewards[3] == REWARD_ADDITIVE:
+        r = rewards[0]
+        if collided:
+            r += rewards[1]
+        if at_goal:
+            r += rewards[2]
+        return r
+    if at_goal:
+        return rewards[2]
+    if collided:
+        return rewards[1]
+    return rewards[0]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _odometer(s, origin, width, metric):
+    """xi_1: distance of cell ``s`` from cell ``origin`` (SPEC §2)."""
+    dx = float(s % width - origin % width)
+    dy = float(s // width - origin // width)
+    if metric == METRIC_MANHATTAN:
+        return abs(dx) + abs(dy)
+    return np.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True, nogil=True)
+def _range_readings(blocked, s, width, sensor_range, out):
+    """The four range readings at ``s`` (up, right, down, left) into ``out``."""
+    for a in range(4):
+        off = _offset(a, width)
+        n = 0
+        c = s + off
+        while n < sensor_range and not blocked[c]:
+            n += 1
+            c += off
+        out[a] = n
+
+
+@njit(cache=True, nogil=True)
+def _range_sum_table(blocked, width, sensor_range):
+    """xi_2 for every cell (0 on blocked cells): the sum of the four range readings."""
+    table = np.zeros(blocked.size, dtype=np.float64)
+    buf = np.zeros(4, dtype=np.int64)
+    for s in range(blocked.size):
+        if not blocked[s]:
+            _range_readings(blocked, s, width, sensor_range, buf)
+            table[s] = buf[0] + buf[1] + buf[2] + buf[3]
+    return table
+
+
+def reward_params(step_reward: float, collision_reward: float, goal_reward: float, rule: str):
+    """Pack the reward settings for the kernels: ``[step, collision, goal, rule_code]``."""
+    codes = {"additive": REWARD_ADDITIVE, "exclusive": REWARD_EXCLUSIVE}
+    if rule not in codes:
+        raise ValueError(f"reward_rule={rule!r} is not one of {tuple(codes)}")
+    return np.array([step_reward, collision_reward, goal_reward, codes[rule]], dtype=np.float64)
+
+
+def metric_code(metric: str) -> int:
+    """Kernel code of an odometer metric name."""
+    codes = {"euclidean": METRIC_EUCLIDEAN, "manhattan": METRIC_MANHATTAN}
+    if metric not in codes:
+        raise ValueError(f"odometer_metric={metric!r} is not one of {tuple(codes)}")
+    return codes[metric]
+
+
+# ---------------------------------------------------------------------------------------
+# The room as a Python object
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Room:
+    """A walled square room: ``size`` interior cells per side and a set of obstacle cells.
+
+    Attributes
+        size: interior cells per side (15 for the test room, 5 for acquisition rooms).
+        obstacles: ``(n, 2)`` int array of obstacle cells (x, y).
+        sensor_range: cells each range sensor detects (Sec. IV-A: 2).
+        start, goal: the initial and destination cells (x, y).
+    """
+
+    size: int
+    obstacles: np.ndarray
+    sensor_range: int = 2
+    start: tuple[int, int] = (1, 1)
+    goal: tuple[int, int] | None = None
+
+    def __post_init__(self):
+        obstacles = np.asarray(self.obstacles, dtype=np.int64).reshape(-1, 2)
+        object.__setattr__(self, "obstacles", obstacles)
+        if self.goal is None:
+            object.__setattr__(self, "goal", (self.size, self.size))
+        for name in ("start", "goal"):
+            x, y = getattr(self, name)
+            if not (1 <= x <= self.size and 1 <= y <= self.size):
+                raise ValueError(f"{name}={(x, y)} is outside the interior 1..{self.size}")
+        for x, y in obstacles:
+            if not (2 <= x <= self.size - 1 and 2 <= y <= self.size - 1):
+                raise ValueError(
+                    f"obstacle {(int(x), int(y))} bounds the wall; obstacles must lie on "
+                    f"cells 2..{self.size - 1} of both axes (Sec. IV-A)"
+                )
+        if len({(int(x), int(y)) for x, y in obstacles}) != len(obstacles):
+            raise ValueError("obstacles contain a repeated cell")
+
+    # --- indexing ---------------------------------------------------------------------
+    @property
+    def width(self) -> int:
+        """Cells per side including the two walls (``size + 2``)."""
+        return self.size + 2
+
+    def state(self, x: int, y: int) -> int:
+        """Flat state index of cell (x, y)."""
+        return int(y) * self.width + int(x)
+
+    def cell(self, s: int) -> tuple[int, int]:
+        """Cell (x, y) of flat state ``s``."""
+        return int(s) % self.width, int(s) // self.width
+
+    @property
+    def start_state(self) -> int:
+        return self.state(*self.start)
+
+    @property
+    def goal_state(self) -> int:
+        return self.state(*self.goal)
+
+    @cached_property
+    def blocked(self) -> np.ndarray:
+        """``uint8[width * width]``: 1 on walls and obstacles, 0 on free cells."""
+        w = self.width
+        grid = np.zeros((w, w), dtype=np.uint8)  # [y, x]
+        grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
+        for x, y in self.obstacles:
+            grid[y, x] = 1
+        grid.setflags(write=False)
+        return grid.reshape(-1)
+
+    @cached_property
+    def range_sum(self) -> np.ndarray:
+        """xi_2 of every flat state: the sum of the four range readings (0 on blocked)."""
+        table = _range_sum_table(self.blocked, self.width, self.sensor_range)
+        table.setflags(write=False)
+        return table
+
+    # --- rules ---------------------------------------------------------------------------
+    def step(self, s: int, a: int) -> tuple[int, bool]:
+        """Dynamics: ``(s', collided)`` for action ``a`` in state ``s``."""
+        if a not in (0, 1, 2, 3):
+            raise ValueError(f"action {a!r} is not one of 0 (up), 1 (right), 2 (down), 3 (left)")
+        s2, collided = _move(self.blocked, int(s), int(a), self.width)
+        return int(s2), bool(collided)
+
+    def range_readings(self, x: int, y: int) -> np.ndarray:
+        """The four range readings (up, right, down, left) at cell (x, y)."""
+        out = np.zeros(4, dtype=np.int64)
+        _range_readings(self.blocked, self.state(x, y), self.width, self.sensor_range, out)
+        return out
+
+    def xi(self, s: int, origin: int | None = None, metric: str = "euclidean") -> np.ndarray:
+        """Feature vector xi = [xi_1; xi_2] at state ``s`` (Sec. IV-A)."""
+        origin = self.start_state if origin is None else origin
+        return np.array(
+            [_odometer(int(s), int(origin), self.width, metric_code(metric)), self.range_sum[s]]
+        )
+
+    def walk(self, actions, metric: str = "euclidean") -> tuple[np.ndarray, np.ndarray]:
+        """Execute ``actions`` from the start; the visited states (len+1) and xi (len+1, 2)."""
+        s = self.start_state
+        states = [s]
+        for a in actions:
+            s, _ = self.step(s, a)
+            states.append(s)
+        xi = np.array([self.xi(q, metric=metric) for q in states])
+        return np.array(states), xi
+
+    def distances_to_goal(self) -> np.ndarray:
+        """BFS distance (in moves) from every free state to the goal; -1 if unreachable."""
+        dist = np.full(self.blocked.size, -1, dtype=np.int64)
+        g = self.goal_state
+        dist[g] = 0
+        frontier = [g]
+        while frontier:
+            nxt = []
+            for s in frontier:
+                for a in range(4):
+                    s2, collided = _move(self.blocked, s, a, self.width)
+                    if not collided and dist[s2] < 0:
+                        dist[s2] = dist[s] + 1
+                        nxt.append(s2)
+            frontier = nxt
+        return dist
+
+    def shortest_path_length(self) -> int:
+        """Moves on a shortest path from start to goal (BFS)."""
+        d = int(self.distances_to_goal()[self.start_state])
+        if d < 0:  # cannot happen under the obstacle rule; kept as an assertion (SPEC §1)
+            raise RuntimeError("the goal is unreachable from the start")
+        return d
+
+    def as_grid(self) -> np.ndarray:
+        """``uint8[size, size]`` obstacle map indexed ``[y-1, x-1]`` (for plotting)."""
+        g = np.zeros((self.size, self.size), dtype=np.uint8)
+        for x, y in self.obstacles:
+            g[y - 1, x - 1] = 1
+        return g
+
+
+def generate_room(
+    rng: np.random.Generator,
+    size: int,
+    n_obstacles: int,
+    sensor_range: int = 2,
+    goal: tuple[int, int] | None = None,
+) -> Room:
+    """A room with ``n_obstacles`` obstacles drawn uniformly without replacement from the
+    cells not bounding the wall (x, y in 2..size-1), Sec. IV-A and SPEC §1."""
+    eligible = max(size - 2, 0) ** 2
+    if not 0 <= n_obstacles <= eligible:
+        raise ValueError(
+            f"n_obstacles={n_obstacles} must be in [0, {eligible}] for a room of size {size}"
+        )
+    idx = np.sort(rng.choice(eligible, size=n_obstacles, replace=False))
+    side = size - 2
+    obstacles = np.stack([2 + idx % side, 2 + idx // side], axis=1)
+    room = Room(size=size, obstacles=obstacles, sensor_range=sensor_range, goal=goal)
+    room.shortest_path_length()  # reachability assertion
+    return room

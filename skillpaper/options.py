@@ -1,0 +1,214 @@
+"""The options baseline (Sec. IV-A; [10] Sutton, Precup & Singh 1999; SPEC §5).
+
+Construction (Fig. 8)
+    The test room is cut into nine areas of the acquisition room's size (5 x 5). Each of the
+    trial's five greedy acquisition policies is assigned to every area, giving 45 options; an
+    option acts in its area by the policy at the corresponding local cell. It is available in
+    every cell of its area except the area's local goal (the cell that corresponds to (5, 5))
+    and terminates on leaving the area or reaching that cell (``option_termination=
+    "area_or_goal"``; ``"area_exit"`` keeps it available at, and running through, the local
+    goal). SPEC §5 [choice].
+Choice
+    The four primitive actions are one-step options; in state s the agent draws by soft-max
+    among the 4 primitives and the options available in s (values start at 0). SPEC §5.
+Intra-option Q-learning ([10] Sec. 6)
+    After every primitive step (s, a, r, s'), every option o available in s whose policy picks
+    a in s is updated,
+
+        Q(s, o) <- (1 - alpha) Q(s, o) + alpha (r + gamma U(s', o)),
+        U(s', o) = (1 - beta_o(s')) Q(s', o) + beta_o(s') max_o' Q(s', o'),
+
+    and the primitive a itself (beta = 1), which is exactly eq. (4) with the max over all
+    choices available in s'.
+Interruption ([10] Sec. 5)
+    While o runs, at each new state s, if Q(s, o) < max_o' Q(s, o') the option is stopped and a
+    new choice is drawn by the selection policy.
+With no options this learner is Q-learning, bit for bit (a test checks it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .environment import Room, _move, _reward
+from .softmax import _softmax_sample, _temperature
+
+__all__ = ["Options", "build_options"]
+
+TERM_AREA_OR_GOAL, TERM_AREA_EXIT = 0, 1
+TERMINATION_CODES = {"area_or_goal": TERM_AREA_OR_GOAL, "area_exit": TERM_AREA_EXIT}
+
+
+@dataclass(frozen=True, eq=False)
+class Options:
+    """The options of one trial in kernel form.
+
+    Attributes
+        action: ``int64[n_policies, n_states]``, the action option k takes in test-room state
+            s (option k of the area containing s); -1 on walls.
+        area: ``int64[n_states]``, area index 0..8 of each interior state (-1 on walls);
+            area (i, j) covers x in 5i+1..5i+5, y in 5j+1..5j+5, index 3j + i.
+        local_goal: ``uint8[n_states]``, 1 on each area's local goal cell.
+        termination: kernel code of ``option_termination``.
+    """
+
+    action: np.ndarray
+    area: np.ndarray
+    local_goal: np.ndarray
+    termination: int
+
+    @property
+    def n_policies(self) -> int:
+        """Options per area (the number of acquisition policies)."""
+        return int(self.action.shape[0])
+
+    @property
+    def n_options(self) -> int:
+        """Options in the whole room (9 areas x policies)."""
+        return 9 * self.n_policies
+
+
+def build_options(
+    room: Room, policies, area_size: int, termination: str = "area_or_goal"
+) -> Options:
+    """Assign every acquisition policy to each of the nine areas of ``room`` (Fig. 8).
+
+    ``policies``: greedy policies over the flat states of an acquisition room of interior
+    size ``area_size`` (width ``area_size + 2``)."""
+    if termination not in TERMINATION_CODES:
+        raise ValueError(
+            f"option_termination={termination!r} is not one of {tuple(TERMINATION_CODES)}"
+        )
+    if room.size != 3 * area_size:
+        raise ValueError(f"room size {room.size} is not 3 x area size {area_size} (Fig. 8)")
+    w, aw = room.width, area_size + 2
+    n_states = w * w
+    policies = [np.asarray(p, dtype=np.int64) for p in policies]
+    action = np.full((len(policies), n_states), -1, dtype=np.int64)
+    area = np.full(n_states, -1, dtype=np.int64)
+    local_goal = np.zeros(n_states, dtype=np.uint8)
+    for y in range(1, room.size + 1):
+        for x in range(1, room.size + 1):
+            s = y * w + x
+            i, j = (x - 1) // area_size, (y - 1) // area_size
+            lx, ly = x - area_size * i, y - area_size * j
+            area[s] = 3 * j + i
+            local_goal[s] = lx == area_size and ly == area_size
+            for k, p in enumerate(policies):
+                action[k, s] = p[ly * aw + lx]
+    return Options(action, area, local_goal, TERMINATION_CODES[termination])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _n_available(s, local_goal, n_pol, termination):
+    """Choices available in s: the 4 primitives, then the area's options unless s is the
+    local goal (under ``area_or_goal``)."""
+    if n_pol == 0 or (termination == TERM_AREA_OR_GOAL and local_goal[s]):
+        return 4
+    return 4 + n_pol
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _max_available(Q, s, n):
+    m = Q[s, 0]
+    for i in range(1, n):
+        if Q[s, i] > m:
+            m = Q[s, i]
+    return m
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _terminates(s_from, s2, area, local_goal, termination):
+    """beta_o(s') of an option of the area of ``s_from``: 1 on leaving it or at its goal."""
+    if area[s2] != area[s_from]:
+        return True
+    return termination == TERM_AREA_OR_GOAL and local_goal[s2] == 1
+
+
+@njit(cache=True, nogil=True)
+def _options_experiment(
+    blocked,
+    width,
+    start,
+    goal,
+    rewards,
+    episodes,
+    max_steps,
+    alpha,
+    gamma,
+    tau0,
+    tau_decay,
+    tau_origin,
+    opt_action,
+    area,
+    local_goal,
+    termination,
+    rng,
+    steps,
+    returns,
+    collisions,
+    option_steps,
+):
+    """One experiment of the options learner; per-episode results into the output arrays.
+
+    ``option_steps[e]``: primitive steps taken inside options (not counting primitives)."""
+    n_pol = opt_action.shape[0]
+    Q = np.zeros((blocked.size, 4 + n_pol))
+    buf = np.empty(4 + n_pol)
+    for e in range(episodes):
+        tau = _temperature(e, tau0, tau_decay, tau_origin)
+        s = start
+        current = -1  # running option index (4 + k), -1: none
+        ret = 0.0
+        coll = 0
+        in_opt = 0
+        t = 0
+        while t < max_steps:
+            n_av = _n_available(s, local_goal, n_pol, termination)
+            # === interruption: stop o if another choice is now worth more === #
+            if current >= 0 and Q[s, current] < _max_available(Q, s, n_av):
+                current = -1
+            if current < 0:
+                choice = _softmax_sample(Q[s], n_av, tau, rng.random(), buf)
+                if choice >= 4:
+                    current = choice
+                    a = opt_action[choice - 4, s]
+                else:
+                    a = choice
+            else:
+                a = opt_action[current - 4, s]
+            if current >= 0:
+                in_opt += 1
+            s2, collided = _move(blocked, s, a, width)
+            r = _reward(collided, s2 == goal, rewards)
+            n_av2 = _n_available(s2, local_goal, n_pol, termination)
+            best2 = _max_available(Q, s2, n_av2)
+            # === intra-option learning: the primitive (beta = 1, eq. (4)) === #
+            Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * (r + gamma * best2)
+            # === ... and every available option consistent with a === #
+            if n_av > 4:
+                beta_o = _terminates(s, s2, area, local_goal, termination)
+                for k in range(n_pol):
+                    if opt_action[k, s] == a:
+                        o = 4 + k
+                        if beta_o:
+                            u = best2
+                        else:
+                            u = Q[s2, o]
+                        Q[s, o] = (1.0 - alpha) * Q[s, o] + alpha * (r + gamma * u)
+            if current >= 0 and _terminates(s, s2, area, local_goal, termination):
+                current = -1
+            ret += r
+            coll += collided
+            t += 1
+            s = s2
+            if s == goal:
+                break
+        steps[e] = t
+        returns[e] = ret
+        collisions[e] = coll
+        option_steps[e] = in_opt
+    return Q

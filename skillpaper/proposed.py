@@ -1,0 +1,240 @@
+"""The proposed method: skill values with intrinsic reward biasing action selection
+(Sec. III, Algorithm 1).
+
+Action values are learned by eq. (4). In parallel the skill value Q_Lambda(s, Lambda) is
+learned in the SMDP sense,
+
+    Q_L(s_L, L) <- (1 - alpha) Q_L(s_L, L)
+                   + alpha (r_int + R_L + gamma^T_L max_a'' Q(s'', a''))           eq. (5)
+    R_L = sum_{t_L = 1}^{T_L} gamma^(t_L - 1) r_ext(t + t_L)                         eq. (6)
+    r_int(M, M_L) = r_p exp(-|M - M_L| / rho)                                       eq. (7)
+
+updated when the skill's action sequence is complete or the destination is reached, and once
+more when the episode ends (Algorithm 1). At step t_L of the active skill its action
+a_L(t_L) is biased, for this selection only,
+
+    Q(s, a_L) <-bias- Q(s, a_L) + beta gamma^-(t_L - 1) Q_L(s_L, L)                  eq. (8)
+
+and the action is drawn by soft-max over the four biased values.
+
+Interpretations (SPEC §6 [choice]):
+- A skill runs its T_L steps whatever actions are actually chosen; xi is recorded along the
+  actual trajectory (T_L + 1 readings, the first at s_L); the next skill is chosen by soft-max
+  over Q_L(s', .) right after.
+- A cut-short execution (destination or step limit after k < T_L steps) is updated with k in
+  place of T_L (gamma^k, R_L over k steps); r_int comes from the partial sequence when each
+  half has at least one reading (k >= 2), else it is 0. An execution with k = 0 (a skill just
+  chosen when the step limit hits) is not updated.
+- Actions and skills are drawn from two separate random streams, so with beta = 0 this
+  learner is Q-learning bit for bit.
+- Fig. 11's statistic: the mean r_int over the skill executions updated in an episode.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .environment import _move, _odometer, _reward
+from .invariant_feature import _invariant_feature
+from .q_learning import _max4, _q_update
+from .softmax import _softmax_sample, _temperature
+
+ORIGIN_EPISODE, ORIGIN_SKILL = 0, 1
+ORIGIN_CODES = {"episode_start": ORIGIN_EPISODE, "skill_start": ORIGIN_SKILL}
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _intrinsic_reward(M, M_skill, r_p, rho):
+    """eq. (7)."""
+    return r_p * math.exp(-abs(M - M_skill) / rho)  # eq. (7)
+
+
+@njit(cache=True, nogil=True)
+def _skill_update(
+    QL,
+    s_skill,
+    lam,
+    k,
+    R,
+    s2,
+    Q,
+    xi_buf,
+    M_skill,
+    alpha,
+    gamma,
+    r_p,
+    rho,
+    use_extrinsic,
+    use_bootstrap,
+    singular_mode,
+    ridge_eps,
+    rcond,
+):
+    """Update of eq. (5) after k >= 1 steps of skill ``lam`` begun in ``s_skill``; returns
+    r_int. ``xi_buf[:k + 1]`` holds the readings of the execution."""
+    split = k // 2  # SPEC §3: Xi_a = the first floor(k/2) of the k + 1 readings
+    if split >= 1:
+        M = _invariant_feature(xi_buf, k + 1, split, singular_mode, ridge_eps, rcond)  # (1)-(3)
+        r_int = _intrinsic_reward(M, M_skill, r_p, rho)  # eq. (7)
+    else:
+        r_int = 0.0
+    target = r_int
+    if use_extrinsic:
+        target += R  # R_Lambda of eq. (6)
+    if use_bootstrap:
+        target += gamma**k * _max4(Q, s2)
+    QL[s_skill, lam] = (1.0 - alpha) * QL[s_skill, lam] + alpha * target  # eq. (5)
+    return r_int
+
+
+@njit(cache=True, nogil=True)
+def _proposed_experiment(
+    blocked,
+    width,
+    start,
+    goal,
+    rewards,
+    range_sum,
+    episodes,
+    max_steps,
+    alpha,
+    gamma,
+    tau0,
+    tau_decay,
+    tau_origin,
+    beta,
+    rho,
+    r_p,
+    qlam_init,
+    use_extrinsic,
+    use_bootstrap,
+    odo_origin,
+    odo_metric,
+    singular_mode,
+    ridge_eps,
+    rcond,
+    skill_actions,
+    skill_len,
+    skill_M,
+    rng_action,
+    rng_skill,
+    steps,
+    returns,
+    collisions,
+    rint_mean,
+    executions,
+):
+    """One experiment of Algorithm 1; per-episode results into the output arrays.
+
+    ``skill_actions[k, :skill_len[k]]`` is A_Lambda of skill k, ``skill_M[k]`` its M_Lambda.
+    ``rint_mean[e]`` is NaN in an episode without a skill update."""
+    n_skills = skill_len.shape[0]
+    Q = np.zeros((blocked.size, 4))  # initially Q = 0 (Sec. IV-A)
+    QL = np.full((blocked.size, n_skills), qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
+    qb = np.empty(4)
+    buf = np.empty(max(4, n_skills))
+    xi_buf = np.empty((skill_len.max() + 1, 2))
+    for e in range(episodes):
+        tau = _temperature(e, tau0, tau_decay, tau_origin)
+        # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
+        s = start
+        lam = _softmax_sample(QL[s], n_skills, tau, rng_skill.random(), buf)
+        s_skill = s
+        k = 0  # actions executed in the current skill; t_Lambda = k + 1
+        R = 0.0
+        origin = start if odo_origin == ORIGIN_EPISODE else s_skill
+        xi_buf[0, 0] = _odometer(s, origin, width, odo_metric)
+        xi_buf[0, 1] = range_sum[s]
+        ret = 0.0
+        coll = 0
+        rsum = 0.0
+        nexec = 0
+        t = 0
+        while t < max_steps:
+            # --- bias Q(s, a_Lambda) by (8); select a using the biased values ---
+            for a in range(4):
+                qb[a] = Q[s, a]
+            a_lam = skill_actions[lam, k]
+            qb[a_lam] = qb[a_lam] + beta * gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
+            a = _softmax_sample(qb, 4, tau, rng_action.random(), buf)
+            # --- act; get sensor data and calculate xi; observe r_ext and s' ---
+            s2, collided = _move(blocked, s, a, width)
+            done = s2 == goal
+            r = _reward(collided, done, rewards)
+            # --- update Q(s, a) by (4) and R by (6) ---
+            _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)
+            R += gamma**k * r  # eq. (6), gamma^(t_Lambda - 1)
+            k += 1
+            xi_buf[k, 0] = _odometer(s2, origin, width, odo_metric)
+            xi_buf[k, 1] = range_sum[s2]
+            ret += r
+            coll += collided
+            t += 1
+            # --- if t_Lambda = T_Lambda (or s' is the destination): update Q_Lambda by (5) ---
+            if k == skill_len[lam] or done:
+                rsum += _skill_update(
+                    QL,
+                    s_skill,
+                    lam,
+                    k,
+                    R,
+                    s2,
+                    Q,
+                    xi_buf,
+                    skill_M[lam],
+                    alpha,
+                    gamma,
+                    r_p,
+                    rho,
+                    use_extrinsic,
+                    use_bootstrap,
+                    singular_mode,
+                    ridge_eps,
+                    rcond,
+                )
+                nexec += 1
+                k = 0
+                R = 0.0
+                if not done:
+                    # select next skill Lambda' using Q_Lambda(s', .)
+                    lam = _softmax_sample(QL[s2], n_skills, tau, rng_skill.random(), buf)
+                    s_skill = s2
+                    if odo_origin == ORIGIN_SKILL:
+                        origin = s_skill
+                    xi_buf[0, 0] = _odometer(s2, origin, width, odo_metric)
+                    xi_buf[0, 1] = range_sum[s2]
+            s = s2
+            if done:
+                break
+        # --- end of episode: update Q_Lambda(s_Lambda, Lambda) by (5) if cut short ---
+        if k > 0:
+            rsum += _skill_update(
+                QL,
+                s_skill,
+                lam,
+                k,
+                R,
+                s,
+                Q,
+                xi_buf,
+                skill_M[lam],
+                alpha,
+                gamma,
+                r_p,
+                rho,
+                use_extrinsic,
+                use_bootstrap,
+                singular_mode,
+                ridge_eps,
+                rcond,
+            )
+            nexec += 1
+        steps[e] = t
+        returns[e] = ret
+        collisions[e] = coll
+        executions[e] = nexec
+        rint_mean[e] = rsum / nexec if nexec > 0 else np.nan
+    return Q, QL

@@ -1,0 +1,461 @@
+"""The experimental protocol of Sec. IV-B (SPEC §8): trials, experiments, seeds and results.
+
+A *trial* draws a test-room layout, the skills and the options (Sec. IV-B: "obstacle, skill,
+and option settings are initialized for every trial"). An *experiment* is one learning run of
+``config.episodes`` episodes in that trial; experiments differ only in their learning random
+streams. The paper uses 30 trials x 10 experiments x 300 episodes.
+
+Randomness (SPEC §8 [choice]): one master ``seed``; every stream is
+``SeedSequence(seed, spawn_key=key)`` with a key naming what it is for, so a stream depends
+only on (seed, trial, experiment, purpose) — never on the number of trials, the methods
+asked for or the number of workers. The three methods see the same layouts, acquisition
+rooms and learning streams (common random numbers).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .config import PaperConfig
+from .environment import Room, generate_room, metric_code, reward_params
+from .invariant_feature import SINGULAR_MODES
+from .options import Options, _options_experiment, build_options
+from .proposed import ORIGIN_CODES, _proposed_experiment
+from .q_learning import _q_learning_experiment
+from .skills import Skill, acquire_skill, random_skill
+
+__all__ = [
+    "METHODS",
+    "Trial",
+    "Results",
+    "prepare_trial",
+    "run_experiment",
+    "run_protocol",
+    "stream",
+]
+
+#: The three learners, in the order of every results array.
+METHODS = ("q_learning", "options", "proposed")
+
+# Purposes in the spawn key of a stream.
+_LAYOUT, _ACQUISITION, _OPTION_ACQUISITION, _SKILL_VARIANT, _LEARNING = range(5)
+_ACTION_STREAM, _SKILL_STREAM = 0, 1
+
+RESULTS_FORMAT = "skillpaper-results-1"
+
+
+def stream(seed: int, *key: int) -> np.random.Generator:
+    """The generator for spawn key ``key`` under master ``seed`` (PCG64)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key)))
+
+
+def _check_seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed={seed!r} must be a non-negative integer")
+    return int(seed)
+
+
+@dataclass(frozen=True, eq=False)
+class Trial:
+    """What one trial draws: the test room, the skills and the options (Sec. IV-B).
+
+    Attributes
+        index: trial number.
+        room: the test room (start (1,1), goal (15,15)).
+        skills: the skills of the proposed method (empty if not needed).
+        option_sources: the acquisitions whose greedy policies make the options.
+        options: the 45 options in kernel form (None if not needed).
+    """
+
+    index: int
+    room: Room
+    skills: tuple[Skill, ...] = ()
+    option_sources: tuple[Skill, ...] = ()
+    options: Options | None = None
+
+    @property
+    def shortest_path(self) -> int:
+        """Moves on a shortest path from start to goal in the test room (BFS)."""
+        return self.room.shortest_path_length()
+
+
+def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool = True) -> Trial:
+    """Draw trial ``trial``: the test room, then (if ``with_skills``) skills and options."""
+    seed = _check_seed(seed)
+    room = generate_room(
+        stream(seed, trial, _LAYOUT), config.room_size, config.n_obstacles, config.sensor_range
+    )
+    if not with_skills or config.n_skills == 0:
+        options = None
+        if with_skills:
+            options = build_options(room, [], config.skill_room_size, config.option_termination)
+        return Trial(trial, room, options=options)
+    acq = stream(seed, trial, _ACQUISITION)
+    base = tuple(acquire_skill(acq, config) for _ in range(config.n_skills))
+    if config.options_share_rooms:
+        sources = base
+    else:
+        opt = stream(seed, trial, _OPTION_ACQUISITION)
+        sources = tuple(acquire_skill(opt, config) for _ in range(config.n_skills))
+    variant = stream(seed, trial, _SKILL_VARIANT)
+    if config.skill_source == "acquired":
+        skills = base
+    elif config.skill_source == "random":
+        skills = tuple(random_skill(variant, sk) for sk in base)
+    else:  # "other_goal": acquired for the goal (size, 1) of the acquisition room
+        goal = (config.skill_room_size, 1)
+        skills = tuple(acquire_skill(variant, config, goal=goal) for _ in base)
+    options = build_options(
+        room, [sk.policy for sk in sources], config.skill_room_size, config.option_termination
+    )
+    return Trial(trial, room, skills, sources, options)
+
+
+def _check_method(method: str) -> None:
+    if method not in METHODS:
+        raise ValueError(f"method {method!r} is not one of {METHODS}")
+
+
+def run_experiment(
+    method: str, config: PaperConfig, trial: Trial, seed: int, experiment: int
+) -> dict[str, np.ndarray]:
+    """One experiment (``config.episodes`` episodes) of ``method`` in ``trial``.
+
+    Returns per-episode arrays ``steps``, ``returns``, ``collisions``, ``intrinsic`` (mean
+    r_int per skill execution; NaN where there is none or for other methods) and
+    ``executions`` (skill executions for ``"proposed"``, steps inside options for
+    ``"options"``, 0 for ``"q_learning"``), plus the learned ``Q``.
+    """
+    _check_method(method)
+    seed = _check_seed(seed)
+    c = config
+    room = trial.room
+    n = c.episodes
+    out = {
+        "steps": np.zeros(n, dtype=np.int32),
+        "returns": np.zeros(n, dtype=np.float64),
+        "collisions": np.zeros(n, dtype=np.int32),
+        "intrinsic": np.full(n, np.nan, dtype=np.float64),
+        "executions": np.zeros(n, dtype=np.int32),
+    }
+    rewards = reward_params(c.step_reward, c.collision_reward, c.goal_reward, c.reward_rule)
+    rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
+    common = (room.blocked, room.width, room.start_state, room.goal_state, rewards)
+    sched = (c.alpha, c.gamma, c.tau0, c.tau_decay, c.tau_episode_origin)
+    if method == "q_learning":
+        out["Q"] = _q_learning_experiment(
+            *common, n, c.max_steps, *sched, rng_action,
+            out["steps"], out["returns"], out["collisions"],
+        )  # fmt: skip
+    elif method == "options":
+        opts = trial.options
+        if opts is None:
+            raise ValueError("this trial was prepared without options (with_skills=False)")
+        out["Q"] = _options_experiment(
+            *common, n, c.max_steps, *sched, opts.action, opts.area, opts.local_goal,
+            opts.termination, rng_action, out["steps"], out["returns"], out["collisions"],
+            out["executions"],
+        )  # fmt: skip
+    else:
+        if not trial.skills:
+            raise ValueError("the proposed method needs skills: n_skills must be >= 1")
+        k = len(trial.skills)
+        tmax = max(sk.length for sk in trial.skills)
+        actions = np.zeros((k, tmax), dtype=np.int64)
+        for i, sk in enumerate(trial.skills):
+            actions[i, : sk.length] = sk.actions
+        lengths = np.array([sk.length for sk in trial.skills], dtype=np.int64)
+        skill_M = np.array([sk.M for sk in trial.skills], dtype=np.float64)
+        rng_skill = stream(seed, trial.index, _LEARNING, experiment, _SKILL_STREAM)
+        out["Q"], out["Q_skill"] = _proposed_experiment(
+            *common, room.range_sum, n, c.max_steps, *sched, c.beta, c.rho, c.r_p,
+            c.skill_value_init, c.skill_value_extrinsic, c.skill_value_bootstrap,
+            ORIGIN_CODES[c.odometer_origin], metric_code(c.odometer_metric),
+            SINGULAR_MODES[c.singular_handling], c.ridge_eps, c.pinv_rcond,
+            actions, lengths, skill_M, rng_action, rng_skill,
+            out["steps"], out["returns"], out["collisions"], out["intrinsic"],
+            out["executions"],
+        )  # fmt: skip
+    return out
+
+
+_METRICS = ("steps", "returns", "collisions", "intrinsic", "executions")
+_DTYPES = {
+    "steps": np.int32,
+    "returns": np.float64,
+    "collisions": np.int32,
+    "intrinsic": np.float64,
+    "executions": np.int32,
+}
+
+
+@dataclass(eq=False)
+class Results:
+    """Per-episode results of a protocol run.
+
+    Every metric array has shape ``[method, trial, experiment, episode]``:
+        steps: int32, steps of the episode (Figs. 9-10).
+        returns: float64, undiscounted extrinsic return.
+        collisions: int32, collisions with walls or obstacles.
+        intrinsic: float64, mean r_int per skill execution (Fig. 11); NaN where undefined.
+        executions: int32, skill executions (proposed) / steps inside options (options).
+    Per trial:
+        shortest_path: int32 ``[trial]``, BFS shortest path of the test room.
+        skill_lengths: int32 ``[trial, skill]``, T_Lambda; skill_M: float64, M_Lambda.
+    """
+
+    config: PaperConfig
+    methods: tuple[str, ...]
+    seed: int
+    steps: np.ndarray
+    returns: np.ndarray
+    collisions: np.ndarray
+    intrinsic: np.ndarray
+    executions: np.ndarray
+    shortest_path: np.ndarray
+    skill_lengths: np.ndarray
+    skill_M: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    # --- shape ----------------------------------------------------------------------
+    @property
+    def trials(self) -> int:
+        return int(self.steps.shape[1])
+
+    @property
+    def experiments(self) -> int:
+        return int(self.steps.shape[2])
+
+    @property
+    def episodes(self) -> int:
+        return int(self.steps.shape[3])
+
+    def index(self, method: str) -> int:
+        """Position of ``method`` on the first axis."""
+        if method not in self.methods:
+            raise ValueError(f"method {method!r} is not in these results {self.methods}")
+        return self.methods.index(method)
+
+    def metric(self, name: str) -> np.ndarray:
+        """The array of metric ``name`` (one of steps, returns, collisions, intrinsic,
+        executions)."""
+        if name not in _METRICS:
+            raise ValueError(f"metric {name!r} is not one of {_METRICS}")
+        return getattr(self, name)
+
+    def trial_curves(self, name: str = "steps") -> np.ndarray:
+        """A trial's curve is the mean of its experiments (Sec. IV-B): shape
+        ``[method, trial, episode]`` (NaN-aware for ``intrinsic``)."""
+        arr = self.metric(name).astype(np.float64)
+        if name == "intrinsic":
+            with np.errstate(all="ignore"):
+                import warnings
+
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    return np.nanmean(arr, axis=2)
+        return arr.mean(axis=2)
+
+    # --- tidy form --------------------------------------------------------------------
+    def to_frame(self):
+        """A tidy :class:`pandas.DataFrame`: one row per (method, trial, experiment, episode)
+        with columns method, trial, experiment, episode, steps, returns, collisions,
+        intrinsic, executions."""
+        import pandas as pd
+
+        m, t, x, e = self.steps.shape
+        idx = np.indices((m, t, x, e)).reshape(4, -1)
+        frame = pd.DataFrame(
+            {
+                "method": pd.Categorical.from_codes(idx[0], categories=list(self.methods)),
+                "trial": idx[1].astype(np.int32),
+                "experiment": idx[2].astype(np.int32),
+                "episode": idx[3].astype(np.int32),
+            }
+        )
+        for name in _METRICS:
+            frame[name] = self.metric(name).reshape(-1)
+        return frame
+
+    # --- persistence ------------------------------------------------------------------
+    def save(self, path) -> Path:
+        """Write to ``path`` (a compressed ``.npz``: the arrays plus a JSON header with the
+        config, methods, seed and package version). Written atomically: a temporary file in
+        the same directory, then renamed."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        header = {
+            "format": RESULTS_FORMAT,
+            "config": self.config.to_dict(),
+            "methods": list(self.methods),
+            "seed": self.seed,
+            "meta": self.meta,
+        }
+        arrays = {name: self.metric(name) for name in _METRICS}
+        arrays.update(
+            shortest_path=self.shortest_path, skill_lengths=self.skill_lengths,
+            skill_M=self.skill_M,
+        )  # fmt: skip
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path) -> Results:
+        """Read results written by :meth:`save`; a file of another format raises
+        ``ValueError``."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            try:
+                header = json.loads(str(data["header"]))
+            except KeyError as exc:
+                raise ValueError(f"{path} is not a skillpaper results file") from exc
+            if header.get("format") != RESULTS_FORMAT:
+                raise ValueError(
+                    f"{path} has format {header.get('format')!r}, expected {RESULTS_FORMAT!r}"
+                )
+            arrays = {k: data[k] for k in data.files if k != "header"}
+        return cls(
+            config=PaperConfig.from_dict(header["config"]),
+            methods=tuple(header["methods"]),
+            seed=int(header["seed"]),
+            meta=header.get("meta", {}),
+            **arrays,
+        )
+
+    def equals(self, other: Results) -> bool:
+        """Bit-for-bit equality of every array, the config, methods and seed."""
+        same = (
+            self.config == other.config
+            and self.methods == other.methods
+            and self.seed == other.seed
+        )
+        names = (*_METRICS, "shortest_path", "skill_lengths", "skill_M")
+        return same and all(
+            np.array_equal(getattr(self, n), getattr(other, n), equal_nan=True) for n in names
+        )
+
+
+def _check_count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name}={value!r} must be an integer >= 1")
+    return int(value)
+
+
+def run_protocol(
+    config: PaperConfig | None = None,
+    methods: Sequence[str] = METHODS,
+    trials: int = 30,
+    experiments: int = 10,
+    seed: int = 0,
+    workers: int | None = None,
+    progress: bool | Callable[[int, int], None] = False,
+) -> Results:
+    """Run the protocol of Sec. IV-B: ``trials`` x ``experiments`` learning runs of each method.
+
+    Parameters
+        config: the settings (default :class:`PaperConfig`).
+        methods: any of ``"q_learning"``, ``"options"``, ``"proposed"``.
+        trials, experiments: 30 and 10 in the paper.
+        seed: master seed; the same seed gives the same bits for any ``workers``.
+        workers: threads (the kernels release the GIL); ``None`` uses every core.
+        progress: ``True`` shows a tqdm bar; a callable gets ``(done, total)``.
+
+    Returns
+        :class:`Results` with arrays ``[method, trial, experiment, episode]``.
+    """
+    config = PaperConfig() if config is None else config
+    if not isinstance(config, PaperConfig):
+        raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
+    methods = tuple(methods)
+    if not methods:
+        raise ValueError(f"methods must name at least one of {METHODS}")
+    for m in methods:
+        _check_method(m)
+    if len(set(methods)) != len(methods):
+        raise ValueError(f"methods {methods} repeat a method")
+    if "proposed" in methods and config.n_skills == 0:
+        raise ValueError("the proposed method needs skills: n_skills must be >= 1")
+    trials = _check_count("trials", trials)
+    experiments = _check_count("experiments", experiments)
+    seed = _check_seed(seed)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    workers = _check_count("workers", workers)
+    with_skills = any(m != "q_learning" for m in methods)
+
+    shape = (len(methods), trials, experiments, config.episodes)
+    arrays = {name: np.zeros(shape, dtype=_DTYPES[name]) for name in _METRICS}
+    arrays["intrinsic"].fill(np.nan)
+    tasks = [
+        (mi, t, x) for t in range(trials) for x in range(experiments) for mi in range(len(methods))
+    ]
+    total = trials + len(tasks)
+    bar, report = _progress(progress, total)
+    done = 0
+
+    def experiment_task(item, prepared):
+        mi, t, x = item
+        out = run_experiment(methods[mi], config, prepared[t], seed, x)
+        for name in _METRICS:
+            arrays[name][mi, t, x] = out[name]
+
+    try:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            prepared = []
+            for tr in pool.map(
+                lambda t: prepare_trial(config, seed, t, with_skills), range(trials)
+            ):
+                prepared.append(tr)
+                done += 1
+                report(done)
+            for _ in pool.map(lambda item: experiment_task(item, prepared), tasks):
+                done += 1
+                report(done)
+    finally:
+        if bar is not None:
+            bar.close()
+
+    n_sk = config.n_skills if with_skills else 0
+    skill_lengths = np.zeros((trials, n_sk), dtype=np.int32)
+    skill_M = np.zeros((trials, n_sk), dtype=np.float64)
+    for t, tr in enumerate(prepared):
+        for k, sk in enumerate(tr.skills):
+            skill_lengths[t, k] = sk.length
+            skill_M[t, k] = sk.M
+    from . import __version__
+
+    return Results(
+        config=config,
+        methods=methods,
+        seed=seed,
+        shortest_path=np.array([tr.shortest_path for tr in prepared], dtype=np.int32),
+        skill_lengths=skill_lengths,
+        skill_M=skill_M,
+        meta={"version": __version__, "trials": trials, "experiments": experiments},
+        **arrays,
+    )
+
+
+def _progress(progress, total):
+    if callable(progress):
+        return None, lambda done: progress(done, total)
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, desc="trials + experiments", unit="run")
+        return bar, lambda done: bar.update(done - bar.n)
+    return None, lambda done: None

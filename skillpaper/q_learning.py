@@ -1,0 +1,160 @@
+"""Tabular Q-learning with soft-max selection: eq. (4), the baseline of Sec. IV.
+
+    Q(s, a) <- (1 - alpha) Q(s, a) + alpha (r_ext + gamma max_a' Q(s', a'))      eq. (4)
+
+The same update is the action-value law of the proposed method (Sec. III-A) and the
+primitive-action update of the options learner, so all three call :func:`_q_update`.
+The destination's values are never updated and stay 0, which is the usual terminal value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .environment import _move, _reward
+from .softmax import _softmax_sample, _temperature
+
+__all__ = ["greedy_policy", "greedy_rollout"]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _max4(Q, s):
+    """max_a Q(s, a) over the four primitive actions."""
+    m = Q[s, 0]
+    for a in range(1, 4):
+        if Q[s, a] > m:
+            m = Q[s, a]
+    return m
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _q_update(Q, s, a, r, s2, alpha, gamma):
+    """One update of eq. (4)."""
+    Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * (r + gamma * _max4(Q, s2))  # eq. (4)
+
+
+@njit(cache=True, nogil=True)
+def _q_learning_episode(
+    Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf
+):
+    """One episode of Q-learning; returns (steps, extrinsic return, collisions)."""
+    s = start
+    ret = 0.0
+    collisions = 0
+    t = 0
+    while t < max_steps:
+        a = _softmax_sample(Q[s], 4, tau, rng.random(), buf)
+        s2, collided = _move(blocked, s, a, width)
+        r = _reward(collided, s2 == goal, rewards)
+        _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)
+        ret += r
+        collisions += collided
+        t += 1
+        s = s2
+        if s == goal:
+            break
+    return t, ret, collisions
+
+
+@njit(cache=True, nogil=True)
+def _q_learning_experiment(
+    blocked,
+    width,
+    start,
+    goal,
+    rewards,
+    episodes,
+    max_steps,
+    alpha,
+    gamma,
+    tau0,
+    tau_decay,
+    tau_origin,
+    rng,
+    steps,
+    returns,
+    collisions,
+):
+    """One experiment: ``episodes`` episodes from Q = 0, results into the per-episode arrays."""
+    Q = np.zeros((blocked.size, 4))
+    buf = np.empty(4)
+    for e in range(episodes):
+        tau = _temperature(e, tau0, tau_decay, tau_origin)
+        n, ret, coll = _q_learning_episode(
+            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf
+        )
+        steps[e] = n
+        returns[e] = ret
+        collisions[e] = coll
+    return Q
+
+
+@njit(cache=True, nogil=True)
+def _greedy_policy(Q, blocked, rng):
+    """argmax_a Q(s, a) in every free state, ties broken at random once (SPEC §5).
+
+    Blocked cells get a uniformly random action too (Sec. IV-A: "randomly selected actions
+    are assigned to states corresponding to obstacles")."""
+    n = Q.shape[0]
+    policy = np.empty(n, dtype=np.int64)
+    ties = np.empty(4, dtype=np.int64)
+    for s in range(n):
+        m = Q[s, 0]
+        for a in range(1, 4):
+            if Q[s, a] > m:
+                m = Q[s, a]
+        k = 0
+        for a in range(4):
+            if Q[s, a] == m:
+                ties[k] = a
+                k += 1
+        if blocked[s] or k == 4:
+            policy[s] = rng.integers(0, 4)
+        elif k == 1:
+            policy[s] = ties[0]
+        else:
+            policy[s] = ties[rng.integers(0, k)]
+    return policy
+
+
+@njit(cache=True, nogil=True)
+def _greedy_rollout(policy, blocked, width, start, goal, max_len, actions):
+    """Follow ``policy`` from ``start``; stops at the goal, on a revisited cell or after
+    ``max_len`` moves. Returns (moves, reached_goal_without_revisit); actions written into
+    ``actions``."""
+    visited = np.zeros(blocked.size, dtype=np.uint8)
+    s = start
+    visited[s] = 1
+    for t in range(max_len):
+        a = policy[s]
+        actions[t] = a
+        s2, collided = _move(blocked, s, a, width)
+        if collided or visited[s2]:
+            return t + 1, False
+        visited[s2] = 1
+        s = s2
+        if s == goal:
+            return t + 1, True
+    return max_len, False
+
+
+def greedy_policy(Q: np.ndarray, blocked: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Greedy policy of ``Q`` (shape (n_states, 4)) with random tie-breaking (SPEC §5)."""
+    return _greedy_policy(np.ascontiguousarray(Q, dtype=np.float64), blocked, rng)
+
+
+def greedy_rollout(policy: np.ndarray, room) -> tuple[np.ndarray, bool]:
+    """Actions of ``policy`` from the room's start, and whether it reaches the goal without
+    revisiting a cell."""
+    actions = np.zeros(room.blocked.size, dtype=np.int64)
+    n, ok = _greedy_rollout(
+        policy,
+        room.blocked,
+        room.width,
+        room.start_state,
+        room.goal_state,
+        room.blocked.size,
+        actions,
+    )
+    return actions[:n].copy(), bool(ok)

@@ -1,0 +1,59 @@
+"""Soft-max selection (Sec. IV-A, [1] Sutton & Barto Sec. 2.3), the one implementation used
+for actions, skills and options.
+
+P(i) = exp(v_i / tau) / sum_j exp(v_j / tau); computed as exp((v_i - max v) / tau) for
+numerical safety. A draw consumes exactly one uniform number ``u`` in [0, 1), so two learners
+that make the same choices from the same values stay in step on the same stream.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["softmax_probabilities", "temperature"]
+
+
+@njit(cache=True, nogil=True)
+def _softmax_sample(values, n, tau, u, buf):
+    """Index in ``[0, n)`` drawn with probability softmax(values[:n] / tau), from uniform ``u``.
+
+    ``buf`` is scratch space of length >= n (no allocation in the hot loop)."""
+    m = values[0]
+    for i in range(1, n):
+        if values[i] > m:
+            m = values[i]
+    total = 0.0
+    for i in range(n):
+        w = math.exp((values[i] - m) / tau)
+        buf[i] = w
+        total += w
+    threshold = u * total
+    acc = 0.0
+    for i in range(n - 1):
+        acc += buf[i]
+        if threshold < acc:
+            return i
+    return n - 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _temperature(e, tau0, tau_decay, origin):
+    """tau = tau0 * exp(-e / tau_decay), e the episode index counted from ``origin``."""
+    return tau0 * math.exp(-(e + origin) / tau_decay)
+
+
+def temperature(episode, tau0: float = 0.2, tau_decay: float = 200.0, origin: int = 0):
+    """Temperature schedule of Sec. IV-A, tau = 0.2 exp(-e/200), for an episode index or array."""
+    return tau0 * np.exp(-(np.asarray(episode) + origin) / tau_decay)
+
+
+def softmax_probabilities(values, tau: float) -> np.ndarray:
+    """The selection probabilities of soft-max with temperature ``tau`` (for plots and tests)."""
+    v = np.asarray(values, dtype=np.float64)
+    if not tau > 0:
+        raise ValueError(f"tau={tau!r} must be > 0")
+    w = np.exp((v - v.max()) / tau)
+    return w / w.sum()
