@@ -1,0 +1,117 @@
+"""On-disk cache of protocol runs shared by the book's chapters (and the sweep runner).
+
+A run is keyed by everything that determines its bits: the config, the methods, the numbers
+of trials and experiments, the seed and the package version. The key is a SHA-256 of a
+canonical JSON of those; the file name carries it. A file is written atomically (temporary
+file + rename, see :meth:`Results.save`), so an interrupted run leaves nothing behind; on
+read the stored header is compared with the request, and a file that does not match (stale,
+foreign or corrupt) is never silently reused: it is recomputed and replaced.
+
+The directory is ``SKILLPAPER_CACHE`` if set, else ``.skillpaper_cache`` at the repository
+root (found from this file), else in the current directory.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+from .config import PaperConfig
+from .protocol import METHODS, Results, run_protocol
+from .scale import Scale, current_scale
+
+__all__ = ["cache_dir", "cache_key", "cached_protocol"]
+
+
+def cache_dir() -> Path:
+    """Where cached runs live."""
+    env = os.environ.get("SKILLPAPER_CACHE")
+    if env:
+        return Path(env)
+    root = Path(__file__).resolve().parent.parent
+    if (root / "pyproject.toml").exists():
+        return root / ".skillpaper_cache"
+    return Path.cwd() / ".skillpaper_cache"
+
+
+def _request(config, methods, trials, experiments, seed) -> dict:
+    from . import __version__
+
+    return {
+        "config": config.to_dict(),
+        "methods": list(methods),
+        "trials": int(trials),
+        "experiments": int(experiments),
+        "seed": int(seed),
+        "version": __version__,
+    }
+
+
+def cache_key(config, methods, trials, experiments, seed) -> str:
+    """SHA-256 (hex, 16 chars) of the canonical JSON of a run request."""
+    blob = json.dumps(_request(config, methods, trials, experiments, seed), sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _matches(res: Results, req: dict) -> bool:
+    return (
+        res.config.to_dict() == req["config"]
+        and list(res.methods) == req["methods"]
+        and res.trials == req["trials"]
+        and res.experiments == req["experiments"]
+        and res.seed == req["seed"]
+        and res.meta.get("version") == req["version"]
+    )
+
+
+def cached_protocol(
+    config: PaperConfig | None = None,
+    methods: Sequence[str] = METHODS,
+    scale: Scale | str | None = None,
+    seed: int = 0,
+    trials: int | None = None,
+    experiments: int | None = None,
+    workers: int | None = None,
+    directory: Path | None = None,
+    progress: bool = False,
+) -> Results:
+    """:func:`run_protocol` at ``scale`` (default :func:`current_scale`), computed once.
+
+    The scale sets the number of episodes (overriding ``config.episodes``) and, unless
+    ``trials``/``experiments`` are given, the numbers of trials and experiments."""
+    config = PaperConfig() if config is None else config
+    scale = scale if isinstance(scale, Scale) else current_scale(scale)
+    config = config.replace(**scale.config_changes())
+    trials = scale.trials if trials is None else trials
+    experiments = scale.experiments if experiments is None else experiments
+    methods = tuple(methods)
+    req = _request(config, methods, trials, experiments, seed)
+    key = cache_key(config, methods, trials, experiments, seed)
+    path = Path(directory or cache_dir()) / f"run-{scale.name}-{key}.npz"
+    if path.exists():
+        try:
+            res = Results.load(path)
+            if _matches(res, req):
+                return res
+            warnings.warn(
+                f"cached run {path.name} does not match its key; recomputing", stacklevel=2
+            )
+        except Exception as exc:  # corrupt or foreign file: recompute, never reuse
+            warnings.warn(
+                f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=2
+            )
+    res = run_protocol(
+        config,
+        methods,
+        trials=trials,
+        experiments=experiments,
+        seed=seed,
+        workers=workers,
+        progress=progress,
+    )
+    res.save(path)
+    return res
