@@ -29,6 +29,7 @@ With no options this learner is Q-learning, bit for bit (a test checks it).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -59,6 +60,11 @@ class Options:
     area: np.ndarray
     local_goal: np.ndarray
     termination: int
+
+    @cached_property
+    def by_state(self) -> np.ndarray:
+        """``int64[n_states, n_policies]``: :attr:`action` transposed, C-contiguous."""
+        return np.ascontiguousarray(self.action.T)
 
     @property
     def n_policies(self) -> int:
@@ -154,8 +160,10 @@ def _options_experiment(
 ):
     """One experiment of the options learner; per-episode results into the output arrays.
 
-    ``option_steps[e]``: primitive steps taken inside options (not counting primitives)."""
-    n_pol = opt_action.shape[0]
+    ``opt_action[s, k]`` is the action of option k of the area of s (the transpose of
+    :attr:`Options.action`, for locality); ``option_steps[e]``: primitive steps taken inside
+    options."""
+    n_pol = opt_action.shape[1]
     Q = np.zeros((blocked.size, 4 + n_pol))
     buf = np.empty(4 + n_pol)
     for e in range(episodes):
@@ -166,20 +174,25 @@ def _options_experiment(
         coll = 0
         in_opt = 0
         t = 0
+        best = 0.0  # max over the choices available in s, when known (see below)
+        best_known = False
         while t < max_steps:
             n_av = _n_available(s, local_goal, n_pol, termination)
             # === interruption: stop o if another choice is now worth more === #
-            if current >= 0 and Q[s, current] < _max_available(Q, s, n_av):
-                current = -1
+            if current >= 0:
+                if not best_known:
+                    best = _max_available(Q, s, n_av)
+                if Q[s, current] < best:
+                    current = -1
             if current < 0:
                 choice = _softmax_sample(Q[s], n_av, tau, rng.random(), buf)
                 if choice >= 4:
                     current = choice
-                    a = opt_action[choice - 4, s]
+                    a = opt_action[s, choice - 4]
                 else:
                     a = choice
             else:
-                a = opt_action[current - 4, s]
+                a = opt_action[s, current - 4]
             if current >= 0:
                 in_opt += 1
             s2, collided = _move(blocked, s, a, width)
@@ -192,7 +205,7 @@ def _options_experiment(
             if n_av > 4:
                 beta_o = _terminates(s, s2, area, local_goal, termination)
                 for k in range(n_pol):
-                    if opt_action[k, s] == a:
+                    if opt_action[s, k] == a:
                         o = 4 + k
                         if beta_o:
                             u = best2
@@ -204,6 +217,9 @@ def _options_experiment(
             ret += r
             coll += collided
             t += 1
+            # Q(s', .) changed in this step only if s' == s: else best2 is still its max
+            best_known = s2 != s
+            best = best2
             s = s2
             if s == goal:
                 break

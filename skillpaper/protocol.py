@@ -160,7 +160,7 @@ def run_experiment(
         if opts is None:
             raise ValueError("this trial was prepared without options (with_skills=False)")
         out["Q"] = _options_experiment(
-            *common, n, c.max_steps, *sched, opts.action, opts.area, opts.local_goal,
+            *common, n, c.max_steps, *sched, opts.by_state, opts.area, opts.local_goal,
             opts.termination, rng_action, out["steps"], out["returns"], out["collisions"],
             out["executions"],
         )  # fmt: skip
