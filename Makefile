@@ -12,7 +12,7 @@ STAMP  := $(VENV)/install.stamp
 
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: venv test book bench clean distclean
+.PHONY: venv test book browser-test bench clean distclean
 
 venv: $(STAMP)
 
@@ -42,6 +42,10 @@ book: venv
 		echo "no _toc.yml yet: running $(PY) -m skillpaper"; \
 		$(PY) -m skillpaper; \
 	fi
+
+# Needs the built book and Debian's chromium (installed by .ci/run).
+browser-test: venv
+	$(PY) -m pytest tests_browser -v
 
 bench: venv
 	$(PY) -m benchmarks
