@@ -1,0 +1,427 @@
+"""Sweeps: the protocol of Sec. IV-B over many config variants, cached, resumable, scalable.
+
+:func:`sweep` runs :func:`~skillpaper.protocol.run_protocol` once per variant of a grid of
+config changes and returns a :class:`SweepResult`: a tidy table of per-trial statistics with
+the varied fields as columns, plus each variant's full :class:`~skillpaper.protocol.Results`.
+The ablation and sensitivity chapters of the book are built on it::
+
+    from skillpaper.sweep import sweep
+    res = sweep(grid={"beta": [0.0, 0.5, 2.0]}, methods=("proposed",))
+    res.frame          # variant, label, beta, method, trial, mean_steps, last50_steps, ...
+    res.results[0]     # the Results of beta = 0
+
+Caching (as :func:`skillpaper.cache.cached_protocol`, sharing its files): each variant is one
+file ``run-<scale>-<key>.npz`` in the cache directory, the key a hash of the config, methods,
+trials, experiments, seed and package version (:func:`skillpaper.cache.cache_key`). A file is
+written only when its variant is complete, atomically (:meth:`Results.save`: temporary file,
+then rename). So a sweep interrupted by Ctrl-C leaves no half-written file, and calling it
+again recomputes only the variants that had not finished.
+
+Scaling out: ``executor`` may be any :class:`concurrent.futures.Executor`. The sweep submits
+one task per variant, :func:`run_variant`, a top-level function of plain data (a config
+dict, the methods, the sizes, the seed), so that it pickles to other processes or machines.
+The results are bit-identical to a local run whatever the executor (every random stream is
+derived from the seed alone, SPEC §8 [choice]). The tasks do no disk I/O: the calling
+process looks the cache up before submitting and saves each result as it arrives, so the
+workers need no shared file system. A Dask cluster works through its executor interface::
+
+    from distributed import Client
+    with Client("scheduler-address:8786") as client:      # or Client(LocalCluster(...))
+        res = sweep(grid=..., executor=client.get_executor())
+
+Each task runs its variant with ``workers`` threads (default 1 with an executor, so that a
+worker with one thread per process is not oversubscribed); without an executor the variants
+run one after the other, each on every local core.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+import warnings
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import Executor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .cache import _matches, _request, cache_dir, cache_key
+from .config import PaperConfig
+from .protocol import METHODS, Results, run_protocol
+from .scale import Scale, current_scale
+
+__all__ = ["sweep", "SweepResult", "run_variant", "expand_grid", "variant_label"]
+
+#: Episodes at the end of a run averaged by the ``last50_steps`` statistic (SPEC §8).
+LAST_EPISODES = 50
+
+
+# --- grid ------------------------------------------------------------------------------
+def expand_grid(grid: Mapping[str, Iterable] | Sequence[Mapping]) -> list[dict]:
+    """The variants of ``grid``: a mapping field -> values gives the cartesian product (in
+    the mapping's order, the last field varying fastest); a sequence of mappings is taken as
+    the explicit list of changes (``{}`` is the base config)."""
+    if isinstance(grid, Mapping):
+        names = list(grid)
+        values = [list(grid[n]) for n in names]
+        for name, vals in zip(names, values, strict=True):
+            if not vals:
+                raise ValueError(f"grid field {name!r} has no values")
+        return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*values)]
+    variants = [dict(v) for v in grid]
+    if not variants:
+        raise ValueError("grid has no variants")
+    return variants
+
+
+def variant_label(changes: Mapping) -> str:
+    """A short name for a variant: ``"beta=0.5, rho=3"``, or ``"base"`` for no change."""
+    return ", ".join(f"{k}={v}" for k, v in changes.items()) or "base"
+
+
+# --- the task --------------------------------------------------------------------------
+def run_variant(
+    config: dict,
+    methods: Sequence[str],
+    trials: int,
+    experiments: int,
+    seed: int,
+    workers: int | None = 1,
+    progress: Callable[[int, int], None] | None = None,
+) -> Results:
+    """One variant: :func:`run_protocol` of ``PaperConfig.from_dict(config)``.
+
+    Plain data in, :class:`Results` out, no disk I/O: the task an executor runs. The
+    compute time in seconds is recorded in ``meta["elapsed_s"]``."""
+    start = time.perf_counter()
+    res = run_protocol(
+        PaperConfig.from_dict(config),
+        tuple(methods),
+        trials=trials,
+        experiments=experiments,
+        seed=seed,
+        workers=workers,
+        progress=progress or False,
+    )
+    res.meta["elapsed_s"] = time.perf_counter() - start
+    return res
+
+
+# --- the result ------------------------------------------------------------------------
+@dataclass(eq=False)
+class SweepResult:
+    """What :func:`sweep` returns.
+
+    Attributes
+        variants: the changes of each variant (``variants[i]`` a dict field -> value).
+        labels: ``variant_label`` of each variant.
+        fields: every field varied somewhere in the sweep (the frame's extra columns).
+        results: ``results[i]``, the full :class:`Results` of variant ``i`` (arrays
+            ``[method, trial, experiment, episode]``).
+        frame: a tidy :class:`pandas.DataFrame`, one row per (variant, method, trial), with
+            columns ``variant``, ``label``, one per field in ``fields`` (the value the
+            variant's config used), ``method``, ``trial`` and the per-trial statistics
+            ``mean_steps`` (mean steps over every experiment and episode, the paired unit of
+            SPEC §8), ``last50_steps`` (over the last 50 episodes), ``mean_return``,
+            ``mean_collisions``, ``mean_intrinsic`` (mean r_int per skill execution, NaN
+            for methods without skills), ``shortest_path`` and ``episodes_to_10pct`` (first
+            episode whose trial-mean steps are within 10% of the shortest path, NaN if
+            never).
+        computed: ``computed[i]`` is True if variant ``i`` was computed by this call, False
+            if it came from the cache.
+        wall_s: wall-clock seconds of this call.
+    """
+
+    variants: list[dict]
+    labels: list[str]
+    fields: list[str]
+    results: list[Results]
+    frame: object
+    computed: list[bool] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    @property
+    def compute_s(self) -> float:
+        """Seconds the variants took to compute when they were computed (this call or the
+        one that filled the cache), summed; a measure of cost independent of cache hits."""
+        return float(sum(r.meta.get("elapsed_s", np.nan) for r in self.results))
+
+    def index(self, **changes) -> int:
+        """Position of the variant whose changes equal ``changes``."""
+        for i, v in enumerate(self.variants):
+            if v == changes:
+                return i
+        raise ValueError(f"no variant {changes}; variants: {self.labels}")
+
+    def curves(self, metric: str = "steps", method: str = "proposed") -> np.ndarray:
+        """Trial curves of ``method``, shape ``[variant, trial, episode]`` (the mean over
+        experiments, Sec. IV-B; NaN-aware for ``intrinsic``)."""
+        return np.stack([r.trial_curves(metric)[r.index(method)] for r in self.results])
+
+    def summary(
+        self,
+        statistic: str = "mean_steps",
+        confidence: float = 0.95,
+        n_resamples: int = 9999,
+        seed: int = 0,
+    ):
+        """Mean of the per-trial ``statistic`` for every (variant, method), with a bootstrap
+        confidence interval over trials (``scipy.stats.bootstrap``, BCa; SPEC §8).
+
+        Returns a DataFrame with columns variant, label, fields..., method, n, mean,
+        ci_low, ci_high."""
+        import pandas as pd
+        from scipy import stats
+
+        rows = []
+        keys = ["variant", "label", *self.fields, "method"]
+        for key, group in self.frame.groupby(keys, sort=False, observed=True, dropna=False):
+            data = group[statistic].to_numpy(dtype=np.float64)
+            data = data[np.isfinite(data)]
+            lo = hi = np.nan
+            if len(data) >= 2 and np.ptp(data) > 0:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    ci = stats.bootstrap(
+                        (data,),
+                        np.mean,
+                        confidence_level=confidence,
+                        n_resamples=n_resamples,
+                        rng=np.random.default_rng(seed),
+                    ).confidence_interval
+                lo, hi = float(ci.low), float(ci.high)
+            elif len(data) >= 1:
+                lo = hi = float(data.mean())
+            mean = float(data.mean()) if len(data) else np.nan
+            rows.append((*key, len(data), mean, lo, hi))
+        return pd.DataFrame(rows, columns=[*keys, "n", "mean", "ci_low", "ci_high"])
+
+    def ordering(
+        self,
+        statistic: str = "mean_steps",
+        order: Sequence[str] = ("proposed", "options", "q_learning"),
+        alpha: float = 0.001,
+    ):
+        """Does the paper's ordering hold in every variant? (Sec. IV-B: proposed < options
+        < Q-learning in steps, paired t-test between every two methods, p < 0.001.)
+
+        The paired unit is the trial (SPEC §8 [choice]); the test is
+        ``scipy.stats.ttest_rel`` (two-sided) on the per-trial ``statistic``. Returns a
+        DataFrame with one row per variant: the mean of each method, the p-value of every
+        pair (``p_<a>_<b>``), ``ordered`` (the means are in ``order``) and ``holds``
+        (ordered and every p < ``alpha``)."""
+        import pandas as pd
+        from scipy import stats
+
+        pairs = list(itertools.combinations(order, 2))
+        rows = []
+        for i, label in enumerate(self.labels):
+            sub = self.frame[self.frame["variant"] == i]
+            wide = sub.pivot(index="trial", columns="method", values=statistic)
+            missing = [m for m in order if m not in wide.columns]
+            if missing:
+                raise ValueError(f"variant {label!r} has no runs of {missing}")
+            row = {"variant": i, "label": label}
+            row.update({f: getattr(self.results[i].config, f) for f in self.fields})
+            row.update({m: float(wide[m].mean()) for m in order})
+            ps = []
+            for a, b in pairs:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    p = float(stats.ttest_rel(wide[a], wide[b]).pvalue)
+                row[f"p_{a}_{b}"] = p
+                ps.append(p)
+            row["ordered"] = all(row[a] < row[b] for a, b in itertools.pairwise(order))
+            row["holds"] = bool(row["ordered"] and all(p < alpha for p in ps))
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def _trial_frame(res: Results, variant: int, label: str, values: dict):
+    """Per-trial statistics of one variant (see :class:`SweepResult`)."""
+    import pandas as pd
+
+    steps = res.steps.astype(np.float64)  # [method, trial, experiment, episode]
+    n_last = min(LAST_EPISODES, res.episodes)
+    curves = steps.mean(axis=2)  # [method, trial, episode]
+    within = curves <= 1.1 * res.shortest_path[None, :, None]
+    first = np.where(within.any(axis=2), within.argmax(axis=2), -1).astype(np.float64)
+    first[first < 0] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        intrinsic = np.nanmean(res.intrinsic, axis=(2, 3))
+    frames = []
+    for mi, method in enumerate(res.methods):
+        cols = {"variant": variant, "label": label}
+        cols.update(values)
+        cols.update(
+            method=method,
+            trial=np.arange(res.trials),
+            mean_steps=steps[mi].mean(axis=(1, 2)),
+            last50_steps=steps[mi, :, :, -n_last:].mean(axis=(1, 2)),
+            mean_return=res.returns[mi].mean(axis=(1, 2)),
+            mean_collisions=res.collisions[mi].mean(axis=(1, 2)),
+            mean_intrinsic=intrinsic[mi],
+            shortest_path=res.shortest_path,
+            episodes_to_10pct=first[mi],
+        )
+        frames.append(pd.DataFrame(cols))
+    return pd.concat(frames, ignore_index=True)
+
+
+# --- the runner -----------------------------------------------------------------------
+def _interactive() -> bool:
+    stream = sys.stderr
+    return bool(getattr(stream, "isatty", lambda: False)())
+
+
+def _load(path: Path, req: dict) -> Results | None:
+    """The cached run at ``path`` if it matches ``req`` (as in ``cached_protocol``)."""
+    if not path.exists():
+        return None
+    try:
+        res = Results.load(path)
+    except Exception as exc:  # corrupt or foreign file: recompute, never reuse
+        warnings.warn(f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=3)
+        return None
+    if not _matches(res, req):
+        warnings.warn(f"cached run {path.name} does not match its key; recomputing", stacklevel=3)
+        return None
+    return res
+
+
+def sweep(
+    base_config: PaperConfig | None = None,
+    grid: Mapping[str, Iterable] | Sequence[Mapping] = ({},),
+    methods: Sequence[str] = METHODS,
+    trials: int | None = None,
+    experiments: int | None = None,
+    seed: int = 0,
+    executor: Executor | None = None,
+    progress: bool | None = None,
+    directory: Path | str | None = None,
+    scale: Scale | str | None = None,
+    workers: int | None = None,
+) -> SweepResult:
+    """Run the protocol of Sec. IV-B for every variant of ``grid`` applied to ``base_config``.
+
+    Parameters
+        base_config: the config the changes apply to (default :class:`PaperConfig`).
+        grid: a mapping field -> values (cartesian product) or a list of dicts of changes
+            (see :func:`expand_grid`). Changes are validated by ``PaperConfig.replace``.
+        methods: the learners to run in every variant.
+        trials, experiments: default from the scale.
+        seed: master seed (SPEC §8).
+        executor: a :class:`concurrent.futures.Executor` that runs one :func:`run_variant`
+            task per uncached variant (e.g. ``distributed.Client(...).get_executor()``);
+            ``None`` runs the variants one after the other in this process.
+        progress: a tqdm bar over variants (and, without an executor, a second bar over the
+            current variant's trials and experiments). ``None``: only when stderr is a
+            terminal; ``False``: never; ``True``: always.
+        directory: cache directory (default :func:`skillpaper.cache.cache_dir`).
+        scale: sets the number of episodes (overriding the configs') and the default trials
+            and experiments; default :func:`~skillpaper.scale.current_scale`.
+        workers: threads per variant (default: every core without an executor, 1 with one).
+
+    Returns
+        :class:`SweepResult`. Every variant is cached as by
+        :func:`skillpaper.cache.cached_protocol` (same keys and files).
+    """
+    wall = time.perf_counter()
+    base = PaperConfig() if base_config is None else base_config
+    if not isinstance(base, PaperConfig):
+        raise ValueError(f"base_config must be a PaperConfig, got {type(base).__name__}")
+    scale = scale if isinstance(scale, Scale) else current_scale(scale)
+    trials = scale.trials if trials is None else trials
+    experiments = scale.experiments if experiments is None else experiments
+    methods = tuple(methods)
+    variants = expand_grid(grid)
+    configs = [base.replace(**v).replace(**scale.config_changes()) for v in variants]
+    directory = Path(directory) if directory is not None else cache_dir()
+    if workers is None and executor is not None:
+        workers = 1
+
+    reqs = [_request(c, methods, trials, experiments, seed) for c in configs]
+    paths = [
+        directory / f"run-{scale.name}-{cache_key(c, methods, trials, experiments, seed)}.npz"
+        for c in configs
+    ]
+    results: list[Results | None] = [_load(p, r) for p, r in zip(paths, reqs, strict=True)]
+    computed = [r is None for r in results]
+    todo = [i for i, r in enumerate(results) if r is None]
+
+    show = _interactive() if progress is None else bool(progress)
+    bar = inner = None
+    if show:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(variants), initial=len(variants) - len(todo), desc="variants")
+
+    def finish(i: int, res: Results) -> None:
+        res.save(paths[i])  # atomic: temporary file, then rename
+        results[i] = res
+        if bar is not None:
+            bar.set_postfix_str(variant_label(variants[i])[:40], refresh=False)
+            bar.update(1)
+
+    try:
+        if executor is None:
+            for i in todo:
+                report = None
+                if show:
+                    from tqdm.auto import tqdm
+
+                    if inner is None:
+                        inner = tqdm(desc="trials + experiments", leave=False, position=1)
+                    inner.reset(total=trials + trials * experiments * len(methods))
+
+                    def report(done, total, _bar=inner):
+                        _bar.update(done - _bar.n)
+
+                cfg = configs[i].to_dict()
+                res = run_variant(cfg, methods, trials, experiments, seed, workers, report)
+                finish(i, res)
+        else:
+            futures = {
+                executor.submit(
+                    run_variant, configs[i].to_dict(), methods, trials, experiments, seed, workers
+                ): i
+                for i in todo
+            }
+            try:
+                for fut in as_completed(futures):
+                    finish(futures[fut], fut.result())
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                raise
+    finally:
+        if inner is not None:
+            inner.close()
+        if bar is not None:
+            bar.close()
+
+    import pandas as pd
+
+    fields = list(dict.fromkeys(k for v in variants for k in v))
+    labels = [variant_label(v) for v in variants]
+    frames = [
+        _trial_frame(res, i, labels[i], {f: getattr(configs[i], f) for f in fields})
+        for i, res in enumerate(results)
+    ]
+    frame = pd.concat(frames, ignore_index=True)
+    frame["method"] = pd.Categorical(frame["method"], categories=list(methods))
+    return SweepResult(
+        variants=variants,
+        labels=labels,
+        fields=fields,
+        results=results,
+        frame=frame,
+        computed=computed,
+        wall_s=time.perf_counter() - wall,
+    )
