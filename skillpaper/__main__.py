@@ -1,0 +1,8 @@
+"""``python -m skillpaper`` and the ``skillpaper`` console script: see :mod:`skillpaper.cli`."""
+
+from skillpaper.cli import main
+
+__all__ = ["main"]
+
+if __name__ == "__main__":
+    raise SystemExit(main())

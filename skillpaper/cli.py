@@ -1,0 +1,611 @@
+"""The ``skillpaper`` command line.
+
+Subcommands
+    ``reproduce``  the protocol of Sec. IV-B at paper (30 x 10 x 300) or smoke scale; writes
+                   the results (Parquet, per-trial-mean CSV, ``.npz``), Figs. 9-11 (PNG and
+                   SVG) and prints the paired t-tests of Sec. IV-B.
+    ``run``        one protocol with config overrides (``--set field=value``).
+    ``figure N``   one of the paper's figures from cached or fresh results.
+    ``config``     the default :class:`~skillpaper.config.PaperConfig`, each field with the
+                   section of the paper or the SPEC item it comes from.
+
+With no subcommand it prints a short summary of a smoke-scale run.
+
+Exit status: 0 on success, 2 on a bad argument or setting (one line on stderr, no
+traceback), 130 on Ctrl-C. Every output file is written to a temporary file and renamed, so
+an interrupted command leaves no partial file behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import importlib
+import inspect
+import json
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .config import PaperConfig, field_doc, field_names
+from .protocol import METHODS, Results, run_protocol
+from .scale import SCALES, Scale, current_scale
+
+__all__ = [
+    "main",
+    "build_parser",
+    "parse_assignment",
+    "config_from_assignments",
+    "trial_means_frame",
+    "export_results",
+    "summary_frame",
+    "FIGURES",
+]
+
+#: Metrics of :class:`~skillpaper.protocol.Results`, in column order.
+METRICS = ("steps", "returns", "collisions", "intrinsic", "executions")
+
+#: Where each paper figure is drawn: module and whether it needs protocol results.
+FIGURES: dict[int, str] = {
+    3: "skillpaper.figures",
+    4: "skillpaper.figures",
+    5: "skillpaper.figures",
+    6: "skillpaper.figures",
+    7: "skillpaper.figures",
+    8: "skillpaper.figures",
+    9: "skillpaper.curves",
+    10: "skillpaper.curves",
+    11: "skillpaper.curves",
+}
+
+#: Figures written by ``reproduce`` (Sec. IV-B).
+REPRODUCE_FIGURES = (9, 10, 11)
+
+
+class UsageError(Exception):
+    """A bad command line; reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An :class:`argparse.ArgumentParser` whose errors are one line, not usage + message."""
+
+    def error(self, message: str):
+        raise UsageError(f"{self.prog}: error: {message} (see '{self.prog} --help')")
+
+
+# ---------------------------------------------------------------------------------------
+# Settings from the command line
+# ---------------------------------------------------------------------------------------
+_TRUE = {"true", "1", "yes", "on"}
+_FALSE = {"false", "0", "no", "off"}
+
+
+def parse_assignment(text: str) -> tuple[str, object]:
+    """``"field=value"`` -> ``(field, value)`` with the value parsed to the field's type in
+    :class:`~skillpaper.config.PaperConfig` (int, float, bool or str). Raises ``ValueError``
+    naming the field."""
+    if "=" not in text:
+        raise ValueError(f"--set {text!r}: expected field=value")
+    name, raw = (part.strip() for part in text.split("=", 1))
+    types = {f.name: f.type for f in dataclasses.fields(PaperConfig)}
+    if name not in types:
+        raise ValueError(f"--set {name}: unknown config field; known: {', '.join(field_names())}")
+    kind = types[name]
+    try:
+        if kind == "bool":
+            if raw.lower() not in _TRUE | _FALSE:
+                raise ValueError
+            return name, raw.lower() in _TRUE
+        if kind == "int":
+            return name, int(raw)
+        if kind == "float":
+            return name, float(raw)
+    except ValueError:
+        allowed = "true or false" if kind == "bool" else f"a value of type {kind}"
+        raise ValueError(f"--set {name}={raw}: {name} must be {allowed}") from None
+    return name, raw
+
+
+def config_from_assignments(assignments: Sequence[str] = ()) -> PaperConfig:
+    """The default config with ``field=value`` overrides applied and validated (the
+    ``ValueError`` of :class:`~skillpaper.config.PaperConfig` names the field and what it
+    allows)."""
+    changes = dict(parse_assignment(a) for a in assignments)
+    return PaperConfig().replace(**changes)
+
+
+# ---------------------------------------------------------------------------------------
+# Results as tables and files
+# ---------------------------------------------------------------------------------------
+def trial_means_frame(results: Results):
+    """A trial's curve per method (the mean over its experiments, Sec. IV-B) as a tidy
+    :class:`pandas.DataFrame`: one row per (method, trial, episode), columns ``method``,
+    ``trial``, ``episode``, the five metrics (float64; ``intrinsic`` NaN where no skill was
+    executed) and the trial's ``shortest_path``."""
+    import pandas as pd
+
+    m, t, e = len(results.methods), results.trials, results.episodes
+    idx = np.indices((m, t, e)).reshape(3, -1)
+    frame = pd.DataFrame(
+        {
+            "method": pd.Categorical.from_codes(idx[0], categories=list(results.methods)),
+            "trial": idx[1].astype(np.int32),
+            "episode": idx[2].astype(np.int32),
+        }
+    )
+    for name in METRICS:
+        frame[name] = results.trial_curves(name).reshape(-1)
+    frame["shortest_path"] = np.asarray(results.shortest_path, dtype=np.int32)[idx[1]]
+    return frame
+
+
+def summary_frame(results: Results, last: int = 50):
+    """Steps per episode by method, averaged over trials (and their experiments): over all
+    episodes (the statistic of the paired t-test, SPEC §8), over the last ``last`` episodes,
+    and in the first and the final episode."""
+    import pandas as pd
+
+    curves = results.trial_curves("steps")  # [method, trial, episode]
+    last = min(last, results.episodes)
+    return pd.DataFrame(
+        {
+            "mean steps": curves.mean(axis=(1, 2)),
+            f"last {last}": curves[:, :, -last:].mean(axis=(1, 2)),
+            "first episode": curves[:, :, 0].mean(axis=1),
+            "final episode": curves[:, :, -1].mean(axis=1),
+        },
+        index=pd.Index(results.methods, name="method"),
+    )
+
+
+def _file_mode() -> int:
+    """The mode a newly created file gets under the current umask (mkstemp makes 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+@contextlib.contextmanager
+def _atomic(path: Path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, _file_mode())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_parquet(results: Results, path: Path) -> None:
+    with _atomic(path) as tmp:
+        results.to_frame().to_parquet(tmp, index=False)
+
+
+def _write_csv(results: Results, path: Path) -> None:
+    with _atomic(path) as tmp:
+        trial_means_frame(results).to_csv(tmp, index=False)
+
+
+def export_results(results: Results, directory, stem: str = "results") -> dict[str, Path]:
+    """Write ``results`` into ``directory``: ``<stem>.parquet`` (the tidy per-episode frame of
+    :meth:`Results.to_frame`) and ``<stem>_trial_means.csv`` (:func:`trial_means_frame`).
+    Each file is written atomically. Returns the paths by kind (``parquet``, ``csv``)."""
+    directory = Path(directory)
+    paths = {
+        "parquet": directory / f"{stem}.parquet",
+        "csv": directory / f"{stem}_trial_means.csv",
+    }
+    _write_parquet(results, paths["parquet"])
+    _write_csv(results, paths["csv"])
+    return paths
+
+
+def _write_results(results: Results, path: Path) -> None:
+    """By suffix: ``.npz`` (:meth:`Results.save`), ``.parquet`` or ``.csv``."""
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        results.save(path)
+    elif suffix == ".parquet":
+        _write_parquet(results, path)
+    else:
+        _write_csv(results, path)
+
+
+_RESULT_SUFFIXES = (".npz", ".parquet", ".csv")
+_FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _check_suffix(path: Path, allowed: tuple[str, ...], option: str) -> None:
+    if path.suffix.lower() not in allowed:
+        raise UsageError(f"{option} {path}: the file name must end in one of {', '.join(allowed)}")
+
+
+# ---------------------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------------------
+def _use_agg() -> None:
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    matplotlib.rcParams["svg.hashsalt"] = "skillpaper"  # reproducible SVG ids
+
+
+def _figure_function(number: int) -> Callable:
+    module_name = FIGURES.get(number)
+    func = None
+    if module_name is not None:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:
+            module = None
+        func = getattr(module, f"figure_{number}", None)
+    if func is None:
+        available = ", ".join(str(n) for n in available_figures()) or "none"
+        raise UsageError(f"figure {number} is not available (available: {available})")
+    return func
+
+
+def available_figures() -> list[int]:
+    """Paper figure numbers whose drawing function is installed."""
+    found = []
+    for number, module_name in FIGURES.items():
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        if callable(getattr(module, f"figure_{number}", None)):
+            found.append(number)
+    return found
+
+
+def _needs_results(func: Callable) -> bool:
+    params = list(inspect.signature(func).parameters)
+    return bool(params) and params[0] in ("results", "res")
+
+
+def _as_figure(obj):
+    """A matplotlib Figure from whatever a figure function returns (Figure, Axes, tuple)."""
+    if isinstance(obj, tuple | list):
+        obj = obj[0]
+    if hasattr(obj, "savefig"):
+        return obj
+    if hasattr(obj, "figure"):
+        return obj.figure
+    raise TypeError(f"a figure function returned {type(obj).__name__}, not a matplotlib Figure")
+
+
+def _draw(number: int, results_fn: Callable[[], Results]):
+    func = _figure_function(number)
+    _use_agg()
+    if _needs_results(func):
+        kwargs = {"trial": 0} if number == 9 else {}
+        return _as_figure(func(results_fn(), **kwargs))
+    return _as_figure(func())
+
+
+def _save_figure(fig, *paths: Path) -> None:
+    """Save ``fig`` to every path (format from the suffix), atomically; then close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        for path in paths:
+            fmt = path.suffix.lower().lstrip(".")
+            metadata = {"Date": None} if fmt in ("svg", "pdf") else None
+            with _atomic(path) as tmp:
+                fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight", metadata=metadata)
+    finally:
+        plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------
+# Subcommands
+# ---------------------------------------------------------------------------------------
+def _say(args, *parts) -> None:
+    if not args.quiet:
+        print(*parts, flush=True)
+
+
+def _protocol(args, config: PaperConfig, scale: Scale, methods=METHODS) -> Results:
+    """The run asked for: from the shared cache (:func:`~skillpaper.cache.cached_protocol`)
+    unless ``--fresh``."""
+    progress = not args.quiet
+    if getattr(args, "fresh", False):
+        return run_protocol(
+            config.replace(**scale.config_changes()),
+            methods,
+            trials=scale.trials,
+            experiments=scale.experiments,
+            seed=args.seed,
+            workers=args.workers,
+            progress=progress,
+        )
+    from .cache import cached_protocol
+
+    return cached_protocol(
+        config, methods, scale=scale, seed=args.seed, workers=args.workers, progress=progress
+    )
+
+
+def _format_table(table) -> str:
+    """A results table as text: p-values in scientific notation, other floats to 2 places."""
+    if not hasattr(table, "to_string"):
+        return str(table)
+    formatters = {
+        col: (lambda v: f"{v:.2e}") if col == "p" or col.endswith("_p") else (lambda v: f"{v:.2f}")
+        for col in table.columns
+        if table[col].dtype.kind == "f"
+    }
+    return table.to_string(index=False, formatters=formatters)
+
+
+def _cmd_reproduce(args) -> int:
+    scale = current_scale(args.scale)
+    out = Path(args.out)
+    _say(args, f"skillpaper reproduce: {scale.describe()}, seed {args.seed}")
+    results = _protocol(args, PaperConfig(), scale)
+
+    from .stats import paired_tests
+
+    tests = paired_tests(results)
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
+    final = []
+    try:
+        written = list(export_results(results, staging).values())
+        results.save(staging / "results.npz")
+        written.append(staging / "results.npz")
+        if hasattr(tests, "to_csv"):
+            tests.to_csv(staging / "paired_tests.csv")
+            written.append(staging / "paired_tests.csv")
+        for number in REPRODUCE_FIGURES:
+            paths = [staging / f"fig{number}{suffix}" for suffix in (".png", ".svg")]
+            _save_figure(_draw(number, lambda: results), *paths)
+            written.extend(paths)
+        for path in written:  # every file complete: move them in
+            os.chmod(path, _file_mode())
+            os.replace(path, out / path.name)
+            final.append(out / path.name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+        if created and not final:  # interrupted before anything was complete
+            with contextlib.suppress(OSError):
+                out.rmdir()
+    for path in final:
+        _say(args, f"wrote {path}")
+    print()
+    print("Paired t-tests between methods (Sec. IV-B; unit: trial, statistic: mean steps)")
+    print(_format_table(tests))
+    return 0
+
+
+def _scale_for(args, config: PaperConfig, explicit_episodes: bool) -> Scale:
+    base = current_scale(args.scale)
+    trials = base.trials if args.trials is None else args.trials
+    experiments = base.experiments if args.experiments is None else args.experiments
+    if args.episodes is not None:
+        episodes = args.episodes
+    elif explicit_episodes:
+        episodes = config.episodes
+    else:
+        episodes = base.episodes
+    if (trials, experiments, episodes) == (base.trials, base.experiments, base.episodes):
+        return base
+    return Scale("custom", trials, experiments, episodes)
+
+
+def _cmd_run(args) -> int:
+    config = config_from_assignments(args.set or ())
+    explicit = any(parse_assignment(a)[0] == "episodes" for a in args.set or ())
+    scale = _scale_for(args, config, explicit)
+    methods = tuple(dict.fromkeys(args.method or METHODS))
+    out = None if args.out is None else Path(args.out)
+    if out is not None:
+        _check_suffix(out, _RESULT_SUFFIXES, "--out")
+    changed = {k: v for k, v in config.to_dict().items() if v != getattr(PaperConfig(), k)}
+    changed.pop("episodes", None)
+    _say(
+        args,
+        f"skillpaper run: {', '.join(methods)}; {scale.describe()}, seed {args.seed}"
+        + (f"; {', '.join(f'{k}={v!r}' for k, v in changed.items())}" if changed else ""),
+    )
+    results = _protocol(args, config, scale, methods)
+    if out is not None:
+        _write_results(results, out)
+        _say(args, f"wrote {out}")
+    print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
+    _say(args, f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
+    return 0
+
+
+def _cmd_figure(args) -> int:
+    number = args.number
+    func = _figure_function(number)  # fail before any computing
+    out = Path(args.out or f"fig{number}.png")
+    _check_suffix(out, _FIGURE_SUFFIXES, "--out")
+    scale = current_scale(args.scale)
+    if _needs_results(func):
+        _say(args, f"skillpaper figure {number}: {scale.describe()}, seed {args.seed}")
+    fig = _draw(number, lambda: _protocol(args, PaperConfig(), scale))
+    _save_figure(fig, out)
+    _say(args, f"wrote {out}")
+    return 0
+
+
+def _cmd_config(args) -> int:
+    config = config_from_assignments(args.set or ())
+    if args.json:
+        print(json.dumps(config.to_dict(), indent=2))
+        return 0
+    default = PaperConfig()
+    for name, value in config.to_dict().items():
+        mark = "" if value == getattr(default, name) else "   (changed)"
+        print(f"{name} = {value!r}{mark}")
+        print(f"    {field_doc(name)}")
+    return 0
+
+
+def _cmd_summary(args) -> int:
+    """No subcommand: a short summary of a smoke-scale run."""
+    scale = SCALES["smoke"]
+    from .cache import cached_protocol
+
+    results = cached_protocol(scale=scale, seed=0, progress=not args.quiet)
+    print(f"skillpaper: {scale.describe()}, seed 0 (the paper uses 30 x 10 x 300)")
+    print("Steps per episode (Figs. 9-10), mean over trials:")
+    print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
+    print(f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
+    print("The full protocol: 'skillpaper reproduce'; every command: 'skillpaper --help'.")
+    return 0
+
+
+# ---------------------------------------------------------------------------------------
+# Parser
+# ---------------------------------------------------------------------------------------
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 0")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``skillpaper``."""
+    from . import __version__
+
+    parser = _Parser(
+        prog="skillpaper",
+        description="Reproduce 'Selective Exploration Exploiting Skills in Hierarchical "
+        "Reinforcement Learning Framework' (Masuyama, Yamashita, Asama).",
+        epilog="With no command: a short summary of a smoke-scale run.",
+    )
+    parser.add_argument("--version", action="version", version=f"skillpaper {__version__}")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars or status lines")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    common = _Parser(add_help=False)
+    common.add_argument(
+        "--scale",
+        choices=tuple(SCALES),
+        default=None,
+        help="paper (30 x 10 x 300) or smoke (3 x 2 x 60); default $SKILLPAPER_SCALE or paper",
+    )
+    common.add_argument("--seed", type=_seed, default=0, help="master seed (default 0)")
+    common.add_argument("--workers", type=_count, default=None, help="threads (default: all cores)")
+    common.add_argument("--fresh", action="store_true", help="recompute instead of using the cache")
+    common.add_argument(
+        "--quiet", action="store_true", default=argparse.SUPPRESS, help="no progress bars"
+    )
+
+    p = sub.add_parser(
+        "reproduce",
+        parents=[common],
+        help="the paper's protocol: results, Figs. 9-11 and the paired t-tests",
+        description="Run the protocol of Sec. IV-B (all three methods) and write into DIR: "
+        "results.parquet (one row per method, trial, experiment, episode), "
+        "results_trial_means.csv (one row per method, trial, episode), results.npz, "
+        "paired_tests.csv and fig9/fig10/fig11 as PNG and SVG; print the paired t-tests.",
+    )
+    p.add_argument("--out", default="skillpaper-results", metavar="DIR", help="output directory")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "run",
+        parents=[common],
+        help="one protocol with config overrides",
+        description="Run the protocol for the given methods with config overrides "
+        "(see 'skillpaper config' for the fields) and print steps per episode by method.",
+    )
+    p.add_argument(
+        "--method",
+        action="append",
+        choices=METHODS,
+        help="a learner (repeat for several; default all three)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="FIELD=VALUE",
+        help="override a PaperConfig field, e.g. --set beta=0.0 (repeatable)",
+    )
+    p.add_argument("--trials", type=_count, default=None, help="trials (default: the scale's)")
+    p.add_argument("--experiments", type=_count, default=None, help="experiments per trial")
+    p.add_argument("--episodes", type=_count, default=None, help="episodes per experiment")
+    p.add_argument(
+        "--out", default=None, metavar="FILE", help="write the results: .npz, .parquet or .csv"
+    )
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser(
+        "figure",
+        parents=[common],
+        help="one of the paper's figures",
+        description="Draw figure N of the paper (3-11 where available; 9-11 from the protocol "
+        "results at --scale, cached unless --fresh).",
+    )
+    p.add_argument("number", type=int, metavar="N", help="the paper's figure number")
+    p.add_argument("--out", default=None, metavar="FILE", help="output .png/.svg/.pdf (figN.png)")
+    p.set_defaults(func=_cmd_figure)
+
+    p = sub.add_parser(
+        "config",
+        help="the default config and where each value comes from",
+        description="Print every PaperConfig field, its value and its source in the paper "
+        "(section) or the SPEC ([paper] or [choice]).",
+    )
+    p.add_argument("--set", action="append", metavar="FIELD=VALUE", help="show a modified config")
+    p.add_argument("--json", action="store_true", help="print the values as JSON")
+    p.add_argument(
+        "--quiet", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+    )
+    p.set_defaults(func=_cmd_config)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``skillpaper`` and ``python -m skillpaper``; returns the exit status."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:
+            return _cmd_summary(args)
+        return args.func(args)
+    except (UsageError, ValueError) as exc:
+        message = " ".join(str(exc).split())
+        if not message.startswith("skillpaper"):
+            message = f"skillpaper: error: {message}"
+        print(message, file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into head: stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except KeyboardInterrupt:
+        print("skillpaper: interrupted; no partial output was written", file=sys.stderr)
+        return 130
+    except SystemExit as exc:  # --help, --version
+        return exc.code if isinstance(exc.code, int) else 0
