@@ -1,0 +1,492 @@
+"""Statistics of Sec. IV-B: per-trial statistics, paired tests, bootstrap CIs and claim checks.
+
+The paper reports one test: "Paired t-test is performed, and the significant difference was
+found between every two methods (p < 0.001)" (Sec. IV-B, Figs. 9-10). SPEC §8 [choice] fixes
+what it is computed on: the paired unit is the *trial* (the three methods share its layout,
+skills, options and learning seeds), and the statistic is a trial's mean steps over all
+episodes, where a trial's curve is the mean of its experiments. As secondary statistics SPEC §8
+adds the mean over the last 50 episodes, the episodes needed to come within 10% of the
+trial's shortest path, bootstrap 95% CIs and effect sizes.
+
+Array conventions (as in :class:`skillpaper.protocol.Results`):
+    ``results.steps[method, trial, experiment, episode]``;
+    ``results.trial_curves(name)[method, trial, episode]`` (mean over experiments);
+    every per-trial statistic here has shape ``[method, trial]``.
+
+Bootstrap CIs are percentile intervals (scipy.stats.bootstrap, ``method="percentile"``)
+with a fixed seed, so the book prints the same numbers on every build.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+
+from .protocol import METHODS, Results
+
+__all__ = [
+    "STATISTICS",
+    "METHOD_LABELS",
+    "trial_statistic",
+    "converged",
+    "convergence_episode",
+    "paired_tests",
+    "bootstrap_ci",
+    "bootstrap_band",
+    "summary_table",
+    "intrinsic_windows",
+    "intrinsic_slopes",
+    "plateau_episode",
+    "claim_checks",
+]
+
+#: The per-trial statistics of :func:`trial_statistic` (SPEC §8).
+STATISTICS = ("all", "last50", "to_converge")
+
+#: Display names of the three methods (Sec. IV, Figs. 9-10 legends).
+METHOD_LABELS = {
+    "q_learning": "Q-learning",
+    "options": "Option framework",
+    "proposed": "Proposed method",
+}
+
+#: Convergence rule of SPEC §8 [choice]: within ``CONVERGENCE_TOLERANCE`` of the shortest path,
+#: judged on a moving average of ``CONVERGENCE_WINDOW`` episodes.
+CONVERGENCE_TOLERANCE = 0.1
+CONVERGENCE_WINDOW = 10
+
+_SEED = 0
+_RESAMPLES = 9999
+
+
+# --- per-trial statistics ----------------------------------------------------------------
+def convergence_episode(
+    curves: np.ndarray,
+    shortest_path: np.ndarray,
+    tolerance: float = CONVERGENCE_TOLERANCE,
+    window: int = CONVERGENCE_WINDOW,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Episodes to converge, for curves of shape ``[..., trial, episode]`` (SPEC §8 [choice]).
+
+    Definition: with ``m_e = mean(curve[e : e + window])`` the moving average of ``window``
+    episodes starting at episode ``e`` (0-based), the value is the first ``e`` with
+    ``m_e <= (1 + tolerance) * shortest_path[trial]``, i.e. the number of episodes played
+    before the first ``window`` episodes whose mean steps are within ``tolerance`` of the
+    trial's BFS shortest path. A curve that never gets there is given the number of
+    episodes (a lower bound: the value is right-censored) and flagged.
+
+    Returns ``(episodes, reached)``: float array and bool array, both shaped like
+    ``curves[..., 0]`` (``[..., trial]``).
+    """
+    curves = np.asarray(curves, dtype=np.float64)
+    n = curves.shape[-1]
+    window = int(window)
+    if window < 1:
+        raise ValueError(f"window={window} must be >= 1")
+    if n < window:
+        raise ValueError(f"{n} episodes are fewer than the window of {window}")
+    threshold = (1.0 + tolerance) * np.asarray(shortest_path, dtype=np.float64)
+    moving = np.lib.stride_tricks.sliding_window_view(curves, window, axis=-1).mean(axis=-1)
+    below = moving <= threshold[..., None]
+    reached = below.any(axis=-1)
+    first = np.where(reached, below.argmax(axis=-1), n).astype(np.float64)
+    return first, reached
+
+
+def converged(
+    results: Results,
+    tolerance: float = CONVERGENCE_TOLERANCE,
+    window: int = CONVERGENCE_WINDOW,
+) -> np.ndarray:
+    """Bool ``[method, trial]``: did the trial's steps curve come within ``tolerance`` of
+    its shortest path (see :func:`convergence_episode`)? ``False`` means the
+    ``"to_converge"`` statistic is censored at the number of episodes."""
+    curves = results.trial_curves("steps")
+    return convergence_episode(curves, results.shortest_path, tolerance, window)[1]
+
+
+def trial_statistic(
+    results: Results,
+    which: str = "all",
+    last: int = 50,
+    tolerance: float = CONVERGENCE_TOLERANCE,
+    window: int = CONVERGENCE_WINDOW,
+) -> np.ndarray:
+    """One number per method and trial, shape ``[method, trial]`` (SPEC §8).
+
+    The trial's curve is the mean of its experiments (Sec. IV-B), ``[method, trial, episode]``.
+        ``"all"``: its mean steps over all episodes (the paired statistic of SPEC §8).
+        ``"last50"``: its mean steps over the last ``last`` episodes (all if fewer).
+        ``"to_converge"``: episodes to reach within ``tolerance`` (10%) of the trial's shortest
+        path, on a ``window``-episode moving average; the number of episodes if never
+        reached (censored, see :func:`convergence_episode` and :func:`converged`).
+    """
+    if which not in STATISTICS:
+        raise ValueError(f"which={which!r} is not one of {STATISTICS}")
+    curves = results.trial_curves("steps")
+    if which == "all":
+        return curves.mean(axis=-1)
+    if which == "last50":
+        return curves[..., -int(last) :].mean(axis=-1)
+    return convergence_episode(curves, results.shortest_path, tolerance, window)[0]
+
+
+# --- bootstrap ---------------------------------------------------------------------------
+def bootstrap_ci(
+    x: np.ndarray,
+    y: np.ndarray | None = None,
+    confidence: float = 0.95,
+    n_resamples: int = _RESAMPLES,
+    seed: int = _SEED,
+) -> tuple[float, float]:
+    """Percentile bootstrap CI of ``mean(x)``, or of the paired ``mean(x - y)`` when ``y`` is
+    given (scipy.stats.bootstrap, ``paired=True``). ``x`` and ``y`` have shape ``[trial]``.
+
+    Fewer than two trials give ``(nan, nan)``; constant data give the constant twice."""
+    x = np.asarray(x, dtype=np.float64)
+    data = (x,) if y is None else (x, np.asarray(y, dtype=np.float64))
+    diff = x if y is None else data[0] - data[1]
+    if diff.size < 2:
+        return float("nan"), float("nan")
+    if np.all(diff == diff[0]):
+        return float(diff[0]), float(diff[0])
+    if y is None:
+
+        def statistic(a, axis):
+            return np.mean(a, axis=axis)
+    else:
+
+        def statistic(a, b, axis):
+            return np.mean(a - b, axis=axis)
+
+    res = sps.bootstrap(
+        data,
+        statistic,
+        paired=y is not None,
+        vectorized=True,
+        confidence_level=confidence,
+        n_resamples=n_resamples,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def bootstrap_band(
+    curves: np.ndarray,
+    confidence: float = 0.95,
+    n_resamples: int = 2000,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-episode percentile bootstrap band of the mean over trials (Fig. 10's band).
+
+    ``curves`` has shape ``[trial, episode]``; returns ``(low, high)``, each ``[episode]``.
+    The trials are resampled once per bootstrap replicate and the same resample is used for
+    every episode (a multinomial count matrix ``[replicate, trial]`` times the curves), so
+    the band is one matrix product. NaN entries (e.g. episodes without a skill execution
+    in the intrinsic-reward curve) are left out of the mean they fall in; an episode with no
+    finite value in a replicate is NaN there and ignored by the quantiles.
+    """
+    curves = np.asarray(curves, dtype=np.float64)
+    if curves.ndim != 2:
+        raise ValueError(f"curves must have shape [trial, episode], got {curves.shape}")
+    n = curves.shape[0]
+    alpha = (1.0 - confidence) / 2.0
+    rng = np.random.default_rng(seed)
+    counts = rng.multinomial(n, np.full(n, 1.0 / n), size=n_resamples).astype(np.float64)
+    finite = np.isfinite(curves)
+    sums = counts @ np.where(finite, curves, 0.0)
+    weights = counts @ finite.astype(np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        means = sums / weights
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN episodes stay NaN
+        low, high = np.nanquantile(means, [alpha, 1.0 - alpha], axis=0)
+    return low, high
+
+
+# --- paired tests ------------------------------------------------------------------------
+def _pairs(methods) -> list[tuple[str, str]]:
+    present = [m for m in METHODS if m in methods]
+    return [(a, b) for i, a in enumerate(present) for b in present[i + 1 :]]
+
+
+def _paired(x: np.ndarray, y: np.ndarray, seed: int = _SEED) -> dict:
+    """Paired t-test, Cohen's d_z, bootstrap CI of the mean difference and Wilcoxon
+    signed-rank test for ``x[trial]`` against ``y[trial]``.
+
+    Edge cases in the open: if every difference is the same, t and d_z are +-inf (nan when
+    the difference is 0) and p is 0 (1 when the difference is 0); if every difference is 0
+    the Wilcoxon p is 1."""
+    d = x - y
+    n = d.size
+    mean_d = float(d.mean())
+    sd_d = float(d.std(ddof=1)) if n > 1 else float("nan")
+    if n > 1 and sd_d == 0.0:
+        t = np.sign(mean_d) * np.inf if mean_d != 0 else float("nan")
+        p = 0.0 if mean_d != 0 else 1.0
+        dz = t
+    elif n > 1:
+        res = sps.ttest_rel(x, y)
+        t, p = float(res.statistic), float(res.pvalue)
+        dz = mean_d / sd_d
+    else:
+        t = p = dz = float("nan")
+    if n < 2:
+        w = float("nan")
+    elif np.all(d == 0):
+        w = 1.0
+    else:
+        w = float(sps.wilcoxon(x, y).pvalue)
+    low, high = bootstrap_ci(x, y, seed=seed)
+    return {
+        "t": float(t),
+        "df": n - 1,
+        "p": float(p),
+        "dz": float(dz),
+        "ci_low": low,
+        "ci_high": high,
+        "wilcoxon_p": w,
+    }
+
+
+def paired_tests(results: Results, which: str = "all", seed: int = _SEED) -> pd.DataFrame:
+    """Paired comparison of every two methods on :func:`trial_statistic` ``which``.
+
+    One row per pair, in METHODS order: (q_learning, options), (q_learning, proposed),
+    (options, proposed) (only the methods present in ``results``). Columns:
+        a, b: the two methods; n: trials (the paired unit, SPEC §8);
+        mean_a, mean_b: mean of the statistic over trials; mean_diff = mean(a - b);
+        t, df, p: paired t-test (scipy.stats.ttest_rel, two-sided) — Sec. IV-B's test;
+        dz: Cohen's d_z = mean difference / sd of the differences (ddof=1);
+        ci_low, ci_high: 95% percentile bootstrap CI of the mean difference (trials
+        resampled in pairs, fixed seed);
+        wilcoxon_p: Wilcoxon signed-rank test (scipy.stats.wilcoxon), a non-parametric check.
+    """
+    values = trial_statistic(results, which)
+    rows = []
+    for a, b in _pairs(results.methods):
+        x, y = values[results.index(a)], values[results.index(b)]
+        row = {
+            "statistic": which,
+            "a": a,
+            "b": b,
+            "n": x.size,
+            "mean_a": float(x.mean()),
+            "mean_b": float(y.mean()),
+            "mean_diff": float((x - y).mean()),
+        }
+        row.update(_paired(x, y, seed))
+        rows.append(row)
+    columns = ["statistic", "a", "b", "n", "mean_a", "mean_b", "mean_diff", "t", "df", "p"]
+    columns += ["dz", "ci_low", "ci_high", "wilcoxon_p"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+# --- summary -----------------------------------------------------------------------------
+def summary_table(results: Results, seed: int = _SEED) -> pd.DataFrame:
+    """Per method (index, METHODS order): the SPEC §8 statistics, each the mean over trials
+    with a 95% percentile bootstrap CI over trials.
+
+    Columns: label; steps_all, steps_all_low, steps_all_high (mean steps per episode over
+    all episodes); steps_last50 (+ _low, _high); to_converge (+ _low, _high; episodes,
+    censored at the number of episodes); converged (trials that converged) and trials;
+    collisions (mean collisions per episode); final_steps (steps in the final episode,
+    mean over trials of the trial curve).
+    """
+    stats = {w: trial_statistic(results, w) for w in STATISTICS}
+    names = {"all": "steps_all", "last50": "steps_last50", "to_converge": "to_converge"}
+    reached = converged(results)
+    collisions = results.trial_curves("collisions").mean(axis=-1)
+    final = results.trial_curves("steps")[..., -1]
+    rows = {}
+    for m in results.methods:
+        i = results.index(m)
+        row = {"label": METHOD_LABELS.get(m, m)}
+        for w, name in names.items():
+            x = stats[w][i]
+            low, high = bootstrap_ci(x, seed=seed)
+            row.update({name: float(x.mean()), f"{name}_low": low, f"{name}_high": high})
+        row["converged"] = int(reached[i].sum())
+        row["trials"] = results.trials
+        row["collisions"] = float(collisions[i].mean())
+        row["final_steps"] = float(final[i].mean())
+        rows[m] = row
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.name = "method"
+    return frame
+
+
+# --- intrinsic reward (Fig. 11) --------------------------------------------------------
+def _nanmean(a: np.ndarray, axis) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(a, axis=axis)
+
+
+def intrinsic_windows(results: Results, fraction: float = 1 / 6) -> tuple[np.ndarray, ...]:
+    """Mean r_int per skill execution of the proposed method in the first and the last
+    ``fraction`` of the episodes, per trial: ``(early[trial], late[trial], width)``.
+
+    At the paper's 300 episodes the windows are episodes 0-49 and 250-299 (Fig. 11)."""
+    curve = results.trial_curves("intrinsic")[results.index("proposed")]
+    width = max(1, int(round(results.episodes * fraction)))
+    return _nanmean(curve[:, :width], 1), _nanmean(curve[:, -width:], 1), width
+
+
+def plateau_episode(
+    curve: np.ndarray, fraction: float = 0.9, window: int = CONVERGENCE_WINDOW
+) -> int:
+    """Where a rising curve ``curve[episode]`` levels off: the first episode ``e`` at which
+    its ``window``-episode moving average (episodes ``e .. e + window - 1``) has covered
+    ``fraction`` of the rise from its first to its highest moving-average value.
+
+    Used to place the onset of Fig. 11's stagnation ("from around 200 episode", Sec. IV-B)
+    on the mean-over-trials curve; NaN episodes are skipped inside a window."""
+    curve = np.asarray(curve, dtype=np.float64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        moving = np.nanmean(np.lib.stride_tricks.sliding_window_view(curve, window), axis=-1)
+    start, top = moving[0], np.nanmax(moving)
+    return int(np.argmax(moving >= start + fraction * (top - start)))
+
+
+def _slope(y: np.ndarray) -> float:
+    x = np.arange(y.size, dtype=np.float64)
+    ok = np.isfinite(y)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(sps.linregress(x[ok], y[ok]).slope)
+
+
+def intrinsic_slopes(results: Results, split: float = 2 / 3) -> tuple[np.ndarray, ...]:
+    """Least-squares slope (per episode) of each trial's Fig. 11 curve before and after
+    episode ``split * episodes`` (200 of 300): ``(early[trial], late[trial], boundary)``."""
+    curve = results.trial_curves("intrinsic")[results.index("proposed")]
+    b = int(round(results.episodes * split))
+    early = np.array([_slope(c[:b]) for c in curve])
+    late = np.array([_slope(c[b:]) for c in curve])
+    return early, late, b
+
+
+# --- claims of Sec. IV-B -----------------------------------------------------------------
+def _fmt_p(p: float) -> str:
+    if not np.isfinite(p):
+        return "p = n/a"
+    return f"p = {p:.1e}" if p < 1e-3 else f"p = {p:.3f}"
+
+
+def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
+    """The checkable claims of Sec. IV-B, each judged from ``results`` (executed numbers only).
+
+    Columns: claim, paper_says, we_find (the number that decides it), holds (bool, or None when
+    the results lack what the claim needs), figure (where the paper shows it).
+    Rules:
+        ranking claims compare the mean over trials of the all-episodes statistic;
+        "every pairwise difference p < 0.001": one row per pair, paired t-test on trials;
+        intrinsic reward rises: mean r_int in the last sixth of the episodes (250-299) above
+        the first sixth (0-49), paired t-test over trials, p < 0.05;
+        stagnation from around episode 200: the slope over episodes 200-299 below the slope
+        over 0-199, paired t-test over trials, p < 0.05 (we_find also gives where the mean
+        curve levels off, :func:`plateau_episode`);
+        proposed converges faster: its mean episodes to converge (SPEC §8) below each other
+        method's, paired t-test p < 0.05 for both pairs (censored values count as the number
+        of episodes, which understates the slower methods).
+    """
+    rows = []
+
+    def add(claim, paper, found, holds, figure):
+        rows.append(
+            {"claim": claim, "paper_says": paper, "we_find": found, "holds": holds,
+             "figure": figure}
+        )  # fmt: skip
+
+    have = set(results.methods)
+    mean = dict(zip(results.methods, trial_statistic(results, "all").mean(axis=1), strict=True))
+    lab = {m: METHOD_LABELS[m] for m in results.methods}
+    order = " > ".join(f"{lab[m]} {mean[m]:.1f}" for m in sorted(mean, key=mean.get, reverse=True))
+    found = f"mean steps per episode (all episodes): {order}"
+    full = have == set(METHODS)
+    q, o, p = (mean.get(m, np.nan) for m in METHODS)
+    add(
+        "Q-learning is slowest", "Q-learning needs the most steps (read from Figs. 9-10)", found,
+        bool(q > o and q > p) if full else None, "Fig. 10",
+    )  # fmt: skip
+    add(
+        "proposed is fastest", "the proposed method needs the fewest steps (Figs. 9-10)", found,
+        bool(p < o and p < q) if full else None, "Fig. 10",
+    )  # fmt: skip
+    add(
+        "options between the two", "the option framework lies between them (read from Figs. 9-10)",
+        found, bool(p < o < q) if full else None, "Fig. 10",
+    )  # fmt: skip
+
+    tests = paired_tests(results, "all", seed)
+    for r in tests.itertuples():
+        add(
+            f"{lab[r.a]} vs {lab[r.b]}: p < 0.001",
+            "paired t-test, significant difference between every two methods (p < 0.001)",
+            f"t({r.df}) = {r.t:.2f}, {_fmt_p(r.p)}, mean difference {r.mean_diff:.1f} steps "
+            f"[95% CI {r.ci_low:.1f}, {r.ci_high:.1f}], d_z = {r.dz:.2f}",
+            bool(r.p < 1e-3), "Fig. 10",
+        )  # fmt: skip
+
+    paper_rise = "intrinsic reward per skill execution increases with learning (Fig. 11)"
+    paper_stag = "stagnation from around episode 200 (Fig. 11)"
+    if "proposed" in have and results.trials >= 2:
+        i_p = results.index("proposed")
+        early, late, w = intrinsic_windows(results)
+        d = _paired(late, early, seed)
+        e = results.episodes
+        add(
+            "intrinsic reward per skill execution rises with learning", paper_rise,
+            f"mean r_int {np.nanmean(early):.3f} in episodes 0-{w - 1}, {np.nanmean(late):.3f} "
+            f"in {e - w}-{e - 1}; t({d['df']}) = {d['t']:.2f}, {_fmt_p(d['p'])}",
+            bool(np.nanmean(late) > np.nanmean(early) and d["p"] < 0.05), "Fig. 11",
+        )  # fmt: skip
+        s0, s1, b = intrinsic_slopes(results)
+        d = _paired(s1, s0, seed)
+        onset = plateau_episode(_nanmean(results.trial_curves("intrinsic")[i_p], 0))
+        add(
+            "intrinsic reward stagnates from around episode 200", paper_stag,
+            f"slope per 100 episodes {100 * np.nanmean(s0):.3f} over 0-{b - 1}, "
+            f"{100 * np.nanmean(s1):.3f} over {b}-{e - 1}; t({d['df']}) = {d['t']:.2f}, "
+            f"{_fmt_p(d['p'])}; the mean curve reaches 90% of its rise at episode {onset}",
+            bool(np.nanmean(s1) < np.nanmean(s0) and d["p"] < 0.05), "Fig. 11",
+        )  # fmt: skip
+    else:
+        add("intrinsic reward per skill execution rises with learning", paper_rise,
+            "not run (needs the proposed method and two trials)", None, "Fig. 11")  # fmt: skip
+        add("intrinsic reward stagnates from around episode 200", paper_stag,
+            "not run (needs the proposed method and two trials)", None, "Fig. 11")  # fmt: skip
+
+    paper_conv = (
+        "the proposed method converged significantly faster than Q-learning, and faster than "
+        "the option framework (Sec. IV-B, Figs. 9-10)"
+    )
+    if full:
+        conv = trial_statistic(results, "to_converge")
+        reached = converged(results)
+        ct = paired_tests(results, "to_converge", seed).set_index(["a", "b"])
+        parts = [
+            f"{lab[m]} {conv[i].mean():.0f} ({reached[i].sum()}/{results.trials} trials converge)"
+            for i, m in enumerate(results.methods)
+        ]
+        pq = ct.loc[("q_learning", "proposed")]
+        po = ct.loc[("options", "proposed")]
+        holds = bool(pq.mean_diff > 0 and po.mean_diff > 0 and pq.p < 0.05 and po.p < 0.05)
+        add(
+            "proposed converges faster than Q-learning and options", paper_conv,
+            "episodes to come within 10% of the shortest path: " + ", ".join(parts)
+            + f"; vs Q-learning {_fmt_p(pq.p)}, vs options {_fmt_p(po.p)}",
+            holds, "Fig. 10",
+        )  # fmt: skip
+    else:
+        add("proposed converges faster than Q-learning and options", paper_conv,
+            "not run (needs all three methods)", None, "Fig. 10")  # fmt: skip
+    frame = pd.DataFrame(rows, columns=["claim", "paper_says", "we_find", "holds", "figure"])
+    frame["holds"] = pd.Series([r["holds"] for r in rows], dtype=object)  # True/False/None
+    return frame
