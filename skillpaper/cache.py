@@ -82,7 +82,9 @@ def cached_protocol(
     """:func:`run_protocol` at ``scale`` (default :func:`current_scale`), computed once.
 
     The scale sets the number of episodes (overriding ``config.episodes``) and, unless
-    ``trials``/``experiments`` are given, the numbers of trials and experiments."""
+    ``trials``/``experiments`` are given, the numbers of trials and experiments.
+    ``results.meta["from_cache"]`` tells whether the run was read from disk;
+    ``results.meta["elapsed_seconds"]`` is the wall time of the run that computed it."""
     config = PaperConfig() if config is None else config
     scale = scale if isinstance(scale, Scale) else current_scale(scale)
     config = config.replace(**scale.config_changes())
@@ -96,6 +98,7 @@ def cached_protocol(
         try:
             res = Results.load(path)
             if _matches(res, req):
+                res.meta["from_cache"] = True
                 return res
             warnings.warn(
                 f"cached run {path.name} does not match its key; recomputing", stacklevel=2
@@ -114,4 +117,5 @@ def cached_protocol(
         progress=progress,
     )
     res.save(path)
+    res.meta["from_cache"] = False
     return res

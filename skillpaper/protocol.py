@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -405,6 +406,7 @@ def run_protocol(
     ]
     total = trials + len(tasks)
     bar, report = _progress(progress, total)
+    started = time.perf_counter()
     done = 0
 
     def experiment_task(item, prepared):
@@ -445,7 +447,13 @@ def run_protocol(
         shortest_path=np.array([tr.shortest_path for tr in prepared], dtype=np.int32),
         skill_lengths=skill_lengths,
         skill_M=skill_M,
-        meta={"version": __version__, "trials": trials, "experiments": experiments},
+        meta={
+            "version": __version__,
+            "trials": trials,
+            "experiments": experiments,
+            "workers": workers,
+            "elapsed_seconds": round(time.perf_counter() - started, 3),
+        },
         **arrays,
     )
 
