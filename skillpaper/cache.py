@@ -1,7 +1,8 @@
 """On-disk cache of protocol runs shared by the book's chapters (and the sweep runner).
 
 A run is keyed by everything that determines its bits: the config, the methods, the numbers
-of trials and experiments, the seed and the package version. The key is a SHA-256 of a
+of trials and experiments, the seed, the package version and a fingerprint of the engine's
+source code. The key is a SHA-256 of a
 canonical JSON of those; the file name carries it. A file is written atomically (temporary
 file + rename, see :meth:`Results.save`), so an interrupted run leaves nothing behind; on
 read the stored header is compared with the request, and a file that does not match (stale,
@@ -13,6 +14,7 @@ root (found from this file), else in the current directory.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -38,10 +40,29 @@ def cache_dir() -> Path:
     return Path.cwd() / ".skillpaper_cache"
 
 
+#: The modules whose code determines a run's bits: their source is part of the cache key, so
+#: a change to the engine never reuses a run computed by the old code.
+ENGINE_MODULES = (
+    "config", "environment", "invariant_feature", "softmax", "q_learning", "skills", "options",
+    "proposed", "protocol",
+)  # fmt: skip
+
+
+@functools.cache
+def code_fingerprint() -> str:
+    """SHA-256 (hex, 16 chars) of the source of :data:`ENGINE_MODULES`."""
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for name in ENGINE_MODULES:
+        digest.update((here / f"{name}.py").read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def _request(config, methods, trials, experiments, seed) -> dict:
     from . import __version__
 
     return {
+        "code": code_fingerprint(),
         "config": config.to_dict(),
         "methods": list(methods),
         "trials": int(trials),
@@ -65,6 +86,7 @@ def _matches(res: Results, req: dict) -> bool:
         and res.experiments == req["experiments"]
         and res.seed == req["seed"]
         and res.meta.get("version") == req["version"]
+        and res.meta.get("code") == req["code"]
     )
 
 

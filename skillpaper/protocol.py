@@ -439,6 +439,7 @@ def run_protocol(
             skill_lengths[t, k] = sk.length
             skill_M[t, k] = sk.M
     from . import __version__
+    from .cache import code_fingerprint
 
     return Results(
         config=config,
@@ -449,6 +450,7 @@ def run_protocol(
         skill_M=skill_M,
         meta={
             "version": __version__,
+            "code": code_fingerprint(),
             "trials": trials,
             "experiments": experiments,
             "workers": workers,
