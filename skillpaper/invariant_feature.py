@@ -44,16 +44,17 @@ def _invariant_feature(xi, n, split, mode, eps, rcond):
     kb = n - split
     mu_a = np.zeros(d)
     mu_b = np.zeros(d)
-    # === eq. (2): means of the two parts === #
+    # === eq. (2): means of the two parts (summed relative to each part's first reading, so a
+    # constant part has its mean, and a zero covariance, exactly) === #
     for t in range(ka):
         for i in range(d):
-            mu_a[i] += xi[t, i]
+            mu_a[i] += xi[t, i] - xi[0, i]
     for t in range(split, n):
         for i in range(d):
-            mu_b[i] += xi[t, i]
+            mu_b[i] += xi[t, i] - xi[split, i]
     for i in range(d):
-        mu_a[i] /= ka
-        mu_b[i] /= kb
+        mu_a[i] = xi[0, i] + mu_a[i] / ka
+        mu_b[i] = xi[split, i] + mu_b[i] / kb
     # === eq. (3): biased covariances, summed: S = Sigma_a + Sigma_b === #
     S = np.zeros((d, d))
     for t in range(ka):
@@ -85,14 +86,17 @@ def _invariant_feature(xi, n, split, mode, eps, rcond):
         if l1 <= 0.0:
             return 0.0
         if abs(b) > 0.0:
-            v1x, v1y = l1 - c, b
-            if abs(v1x) + abs(v1y) == 0.0:  # pragma: no cover - a == c, b == 0 handled below
-                v1x, v1y = 1.0, 0.0
+            # eigenvector of l1 in whichever form has no cancellation (l1 - c >= a - c, or
+            # l1 - a >= c - a); both components cannot vanish since b != 0
+            if a >= c:
+                v1x, v1y = l1 - c, b
+            else:
+                v1x, v1y = b, l1 - a
         elif a >= c:
             v1x, v1y = 1.0, 0.0
         else:
             v1x, v1y = 0.0, 1.0
-        norm = np.sqrt(v1x * v1x + v1y * v1y)
+        norm = np.hypot(v1x, v1y)  # no underflow to 0 for tiny b
         v1x /= norm
         v1y /= norm
         p1 = v1x * delta[0] + v1y * delta[1]
