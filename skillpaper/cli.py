@@ -1,13 +1,17 @@
 """The ``skillpaper`` command line.
 
 Subcommands
-    ``reproduce``  the protocol of Sec. IV-B at paper (30 x 10 x 300) or smoke scale; writes
-                   the results (Parquet, per-trial-mean CSV, ``.npz``), Figs. 9-11 (PNG and
-                   SVG) and prints the paired t-tests of Sec. IV-B.
-    ``run``        one protocol with config overrides (``--set field=value``).
-    ``figure N``   one of the paper's figures from cached or fresh results.
-    ``config``     the default :class:`~skillpaper.config.PaperConfig`, each field with the
-                   section of the paper or the SPEC item it comes from.
+    ``reproduce``
+        The protocol of Sec. IV-B at paper (30 x 10 x 300) or smoke scale: writes the results
+        (Parquet, per-trial-mean CSV, ``.npz``) and Figs. 9-11 (PNG and SVG), and prints the
+        paired t-tests of Sec. IV-B.
+    ``run``
+        One protocol with config overrides (``--set field=value``).
+    ``figure N``
+        One of the paper's figures from cached or fresh results.
+    ``config``
+        The default :class:`~skillpaper.config.PaperConfig`, each field with the section of
+        the paper or the SPEC item it comes from.
 
 With no subcommand it prints a short summary of a smoke-scale run.
 
@@ -45,6 +49,7 @@ __all__ = [
     "trial_means_frame",
     "export_results",
     "summary_frame",
+    "available_figures",
     "FIGURES",
 ]
 
