@@ -52,7 +52,14 @@ from .config import PaperConfig
 from .protocol import METHODS, Results, run_protocol
 from .scale import Scale, current_scale
 
-__all__ = ["sweep", "SweepResult", "run_variant", "expand_grid", "variant_label"]
+__all__ = [
+    "sweep",
+    "SweepResult",
+    "run_variant",
+    "expand_grid",
+    "variant_label",
+    "visited_fraction",
+]
 
 #: Episodes at the end of a run averaged by the ``last50_steps`` statistic (SPEC §8).
 LAST_EPISODES = 50
@@ -126,9 +133,8 @@ class SweepResult:
             ``mean_steps`` (mean steps over every experiment and episode, the paired unit of
             SPEC §8), ``last50_steps`` (over the last 50 episodes), ``mean_return``,
             ``mean_collisions``, ``mean_intrinsic`` (mean r_int per skill execution, NaN
-            for methods without skills), ``shortest_path`` and ``episodes_to_10pct`` (first
-            episode whose trial-mean steps are within 10% of the shortest path, NaN if
-            never).
+            for methods without skills) and ``shortest_path``. (Episodes to converge and
+            effect sizes: :mod:`skillpaper.stats` on ``results[i]``.)
         computed: ``computed[i]`` is True if variant ``i`` was computed by this call, False
             if it came from the cache.
         wall_s: wall-clock seconds of this call.
@@ -148,8 +154,10 @@ class SweepResult:
     @property
     def compute_s(self) -> float:
         """Seconds the variants took to compute when they were computed (this call or the
-        one that filled the cache), summed; a measure of cost independent of cache hits."""
-        return float(sum(r.meta.get("elapsed_s", np.nan) for r in self.results))
+        one that filled the cache), summed; a measure of cost independent of cache hits.
+        Variants cached by another writer (e.g. :func:`~skillpaper.cache.cached_protocol`)
+        carry no time and are left out."""
+        return float(sum(r.meta.get("elapsed_s", 0.0) for r in self.results))
 
     def index(self, **changes) -> int:
         """Position of the variant whose changes equal ``changes``."""
@@ -201,6 +209,38 @@ class SweepResult:
             rows.append((*key, len(data), mean, lo, hi))
         return pd.DataFrame(rows, columns=[*keys, "n", "mean", "ci_low", "ci_high"])
 
+    def versus(
+        self,
+        reference: int = 0,
+        method: str = "proposed",
+        statistic: str = "mean_steps",
+    ):
+        """Each variant's ``method`` against variant ``reference``'s, trial by trial.
+
+        The trials of two variants share their seeds (SPEC §8 common random numbers), so the
+        comparison is paired: mean of the per-trial ``statistic``, its mean difference from
+        the reference and the two-sided p of the paired t-test (as in :meth:`ordering`).
+        Returns a DataFrame with one row per variant: variant, label, fields..., mean,
+        diff, p."""
+        import pandas as pd
+
+        ref = self._trial_values(reference, method, statistic)
+        rows = []
+        for i, label in enumerate(self.labels):
+            x = self._trial_values(i, method, statistic)
+            row = {"variant": i, "label": label}
+            row.update({f: getattr(self.results[i].config, f) for f in self.fields})
+            row.update(mean=float(x.mean()), diff=float((x - ref).mean()), p=_paired_p(x, ref))
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def _trial_values(self, variant: int, method: str, statistic: str) -> np.ndarray:
+        f = self.frame
+        sub = f[(f["variant"] == variant) & (f["method"] == method)].sort_values("trial")
+        if sub.empty:
+            raise ValueError(f"variant {self.labels[variant]!r} has no runs of {method!r}")
+        return sub[statistic].to_numpy(dtype=np.float64)
+
     def ordering(
         self,
         statistic: str = "mean_steps",
@@ -214,9 +254,9 @@ class SweepResult:
         ``scipy.stats.ttest_rel`` (two-sided) on the per-trial ``statistic``. Returns a
         DataFrame with one row per variant: the mean of each method, the p-value of every
         pair (``p_<a>_<b>``), ``ordered`` (the means are in ``order``) and ``holds``
-        (ordered and every p < ``alpha``)."""
+        (ordered and every p < ``alpha``). The p-values are those of
+        :func:`skillpaper.stats.paired_tests` on the same per-trial means."""
         import pandas as pd
-        from scipy import stats
 
         pairs = list(itertools.combinations(order, 2))
         rows = []
@@ -231,9 +271,7 @@ class SweepResult:
             row.update({m: float(wide[m].mean()) for m in order})
             ps = []
             for a, b in pairs:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    p = float(stats.ttest_rel(wide[a], wide[b]).pvalue)
+                p = _paired_p(wide[a].to_numpy(), wide[b].to_numpy())
                 row[f"p_{a}_{b}"] = p
                 ps.append(p)
             row["ordered"] = all(row[a] < row[b] for a, b in itertools.pairwise(order))
@@ -242,16 +280,26 @@ class SweepResult:
         return pd.DataFrame(rows)
 
 
+def _paired_p(x: np.ndarray, y: np.ndarray) -> float:
+    """Two-sided p of the paired t-test of ``x[trial]`` against ``y[trial]``
+    (``scipy.stats.ttest_rel``; as :func:`skillpaper.stats.paired_tests`, a constant
+    difference gives p = 0, or 1 when it is 0)."""
+    from scipy import stats
+
+    d = np.asarray(x, dtype=np.float64) - np.asarray(y, dtype=np.float64)
+    if d.size < 2:
+        return float("nan")
+    if np.all(d == d[0]):
+        return 0.0 if d[0] != 0 else 1.0
+    return float(stats.ttest_rel(x, y).pvalue)
+
+
 def _trial_frame(res: Results, variant: int, label: str, values: dict):
     """Per-trial statistics of one variant (see :class:`SweepResult`)."""
     import pandas as pd
 
     steps = res.steps.astype(np.float64)  # [method, trial, experiment, episode]
     n_last = min(LAST_EPISODES, res.episodes)
-    curves = steps.mean(axis=2)  # [method, trial, episode]
-    within = curves <= 1.1 * res.shortest_path[None, :, None]
-    first = np.where(within.any(axis=2), within.argmax(axis=2), -1).astype(np.float64)
-    first[first < 0] = np.nan
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         intrinsic = np.nanmean(res.intrinsic, axis=(2, 3))
@@ -268,7 +316,6 @@ def _trial_frame(res: Results, variant: int, label: str, values: dict):
             mean_collisions=res.collisions[mi].mean(axis=(1, 2)),
             mean_intrinsic=intrinsic[mi],
             shortest_path=res.shortest_path,
-            episodes_to_10pct=first[mi],
         )
         frames.append(pd.DataFrame(cols))
     return pd.concat(frames, ignore_index=True)
@@ -425,3 +472,73 @@ def sweep(
         computed=computed,
         wall_s=time.perf_counter() - wall,
     )
+
+
+# --- search space ------------------------------------------------------------------------
+def visited_fraction(
+    config: PaperConfig | None = None,
+    methods: Sequence[str] = METHODS,
+    trials: int = 30,
+    experiments: int = 10,
+    seed: int = 0,
+    checkpoints: Sequence[int] = (1, 5, 10, 25, 50, 100, 200, 300),
+    workers: int | None = None,
+):
+    """How much of the state-action space a learner has tried after e episodes (the "active
+    reduction of search space" of Sec. III and IV-B).
+
+    The kernels record no visit counts, so visits are read off the learned action values: a
+    pair (s, a) has been tried iff ``Q[s, a] != 0`` (Q starts at 0 and every step earns a
+    non-zero extrinsic reward under both reward rules, so the first update of a pair makes it
+    non-zero; an exact return to 0 is possible in principle and would undercount). Only the
+    four primitive actions are counted (the options learner's option columns and the skill
+    values are left out). The values after e episodes come from rerunning the experiment
+    with ``episodes = e``: the learning streams are consumed episode by episode, so that run
+    is the first e episodes of the full one (checked on the steps).
+
+    Returns a DataFrame, one row per (method, trial, experiment, checkpoint): ``episodes``
+    (the checkpoint), ``cells`` (fraction of the free non-goal cells with any tried action)
+    and ``pairs`` (fraction of their state-action pairs tried).
+    """
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    import pandas as pd
+
+    from .protocol import prepare_trial, run_experiment
+
+    base = PaperConfig() if config is None else config
+    checkpoints = sorted({int(c) for c in checkpoints})
+    if not checkpoints or checkpoints[0] < 1:
+        raise ValueError(f"checkpoints={checkpoints} must be episode counts >= 1")
+    methods = tuple(methods)
+    with_skills = any(m != "q_learning" for m in methods)
+    workers = workers or os.cpu_count() or 1
+
+    def one(args):
+        method, tr, x = args
+        free = tr.room.blocked == 0
+        free[tr.room.goal_state] = False
+        rows, full = [], None
+        for e in reversed(checkpoints):  # the longest run first, for the prefix check
+            out = run_experiment(method, base.replace(episodes=e), tr, seed, x)
+            if full is None:
+                full = out["steps"]
+            elif not np.array_equal(out["steps"], full[:e]):
+                raise RuntimeError("a shorter run is not a prefix of the longer one")
+            tried = out["Q"][:, :4] != 0
+            rows.append(
+                (method, tr.index, x, e, tried[free].any(axis=1).mean(), tried[free].mean())
+            )
+        return rows[::-1]
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        prepared = list(
+            pool.map(lambda t: prepare_trial(base, seed, t, with_skills), range(trials))
+        )
+        tasks = [(m, tr, x) for tr in prepared for x in range(experiments) for m in methods]
+        rows = [row for chunk in pool.map(one, tasks) for row in chunk]
+    columns = ["method", "trial", "experiment", "episodes", "cells", "pairs"]
+    frame = pd.DataFrame(rows, columns=columns)
+    frame["method"] = pd.Categorical(frame["method"], categories=list(methods))
+    return frame

@@ -182,3 +182,26 @@ def test_progress_silent_when_not_interactive(tmp_path, capsys):
     kwargs = {**SMALL, "progress": None}
     sweep(grid={"beta": [0.5]}, methods=("q_learning",), directory=tmp_path, **kwargs)
     assert capsys.readouterr().err == ""
+
+
+def test_versus_is_paired_against_the_reference(tmp_path):
+    res = sweep(grid={"beta": [0.5, 2.0]}, methods=("proposed",), directory=tmp_path, **SMALL)
+    table = res.versus(reference=0)
+    assert table.loc[0, "diff"] == 0 and table.loc[0, "p"] == 1.0
+    x = res.frame[res.frame.variant == 1].sort_values("trial").mean_steps.to_numpy()
+    y = res.frame[res.frame.variant == 0].sort_values("trial").mean_steps.to_numpy()
+    assert table.loc[1, "diff"] == pytest.approx((x - y).mean())
+
+
+def test_visited_fraction_grows_and_is_a_fraction():
+    from skillpaper.sweep import visited_fraction
+
+    frame = visited_fraction(
+        PaperConfig(), ("q_learning", "proposed"), trials=1, experiments=1, checkpoints=(1, 5, 20)
+    )
+    assert len(frame) == 2 * 3
+    assert ((frame.pairs >= 0) & (frame.pairs <= frame.cells) & (frame.cells <= 1)).all()
+    for _, g in frame.groupby("method", observed=True):
+        assert (
+            np.diff(g.sort_values("episodes")[["cells", "pairs"]].to_numpy(), axis=0) >= 0
+        ).all()
