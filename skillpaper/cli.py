@@ -290,13 +290,23 @@ def _as_figure(obj):
     raise TypeError(f"a figure function returned {type(obj).__name__}, not a matplotlib Figure")
 
 
-def _draw(number: int, results_fn: Callable[[], Results]):
+def _draw(number: int, results_fn: Callable[[], Results], seed: int = 0, trial: int = 0):
+    """Figure ``number``: from the protocol results (Figs. 9-11; Fig. 9 of trial ``trial``)
+    or from trial ``trial`` of master seed ``seed`` (the test room, skills and options of
+    Figs. 6-8); Figs. 3-4 take no run."""
     func = _figure_function(number)
     _use_agg()
+    params = inspect.signature(func).parameters
     if _needs_results(func):
-        kwargs = {"trial": 0} if number == 9 else {}
+        kwargs = {"trial": trial} if "trial" in params else {}
         return _as_figure(func(results_fn(), **kwargs))
-    return _as_figure(func())
+    kwargs = {}
+    if "trial" in params or "skill" in params:
+        from .protocol import prepare_trial
+
+        drawn = prepare_trial(PaperConfig(), seed, trial)
+        kwargs = {"trial": drawn} if "trial" in params else {"skill": drawn.skills[0]}
+    return _as_figure(func(**kwargs))
 
 
 def _save_figure(fig, *paths: Path) -> None:
@@ -442,7 +452,7 @@ def _cmd_figure(args) -> int:
     scale = current_scale(args.scale)
     if _needs_results(func):
         _say(args, f"skillpaper figure {number}: {scale.describe()}, seed {args.seed}")
-    fig = _draw(number, lambda: _protocol(args, PaperConfig(), scale))
+    fig = _draw(number, lambda: _protocol(args, PaperConfig(), scale), args.seed, args.trial)
     _save_figure(fig, out)
     _say(args, f"wrote {out}")
     return 0
@@ -573,6 +583,9 @@ def build_parser() -> argparse.ArgumentParser:
         "results at --scale, cached unless --fresh).",
     )
     p.add_argument("number", type=int, metavar="N", help="the paper's figure number")
+    p.add_argument(
+        "--trial", type=_seed, default=0, help="the trial drawn in Figs. 6-9 (default 0)"
+    )
     p.add_argument("--out", default=None, metavar="FILE", help="output .png/.svg/.pdf (figN.png)")
     p.set_defaults(func=_cmd_figure)
 

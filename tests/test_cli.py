@@ -244,6 +244,17 @@ def test_other_figures_drawn_or_reported(capsys, tmp_path, number):
         assert f"figure {number} is not available" in one_line_error(capsys)
 
 
+def test_figure_of_a_chosen_trial():
+    fig = cli._draw(6, lambda: None, seed=1, trial=2)
+    assert "trial 2" in fig.axes[0].get_title()
+
+
+def test_figure_9_trial_out_of_range_exits_2(capsys):
+    argv = ["figure", "9", "--scale", "smoke", "--trial", "99", "--quiet", "--out", "x.png"]
+    assert cli.main(argv) == 2
+    assert "trial" in one_line_error(capsys)
+
+
 # --- no subcommand -----------------------------------------------------------------------
 def test_no_subcommand_prints_a_summary(capsys):
     assert cli.main(["--quiet"]) == 0
