@@ -15,6 +15,8 @@ exclude_patterns:
   - README.md
   - benchmarks
   - tests
+  - tests_browser
+  - book/_ext
 
 #######################################################################################
 # Execution (mapped by jupyter-book onto MyST-NB's nb_execution_* settings)
@@ -59,7 +61,14 @@ launch_buttons:
 # Sphinx
 sphinx:
   recursive_update: true   # merge the keys below into jupyter-book's defaults, do not replace them
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.autosummary
+  local_extensions:
+    house_docstrings: book/_ext   # renders the package's plain-text docstrings as valid RST
   config:
+    autodoc_member_order: bysource
+    autosummary_generate: false
     bibtex_reference_style: label   # in-text citations show the entry's label, e.g. [SPS99]
     bibtex_default_style: alpha     # author-initials+year labels, stable whatever the citation order
     html_theme_options:

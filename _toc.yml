@@ -2,10 +2,21 @@
 # Reference: https://jupyterbook.org/v1/structure/toc.html
 format: jb-book
 root: book/intro
-chapters:
-  - file: book/gridworld
-  - file: book/invariant_feature
-  - file: book/skills_options
-  - file: book/main_results
-  - file: book/discussion
-  - file: book/bibliography
+parts:
+  - caption: Reproducing the paper
+    chapters:
+      - file: book/gridworld
+      - file: book/invariant_feature
+      - file: book/skills_options
+      - file: book/main_results
+  - caption: Beyond the paper
+    chapters:
+      - file: book/ablation_beta
+      - file: book/ablation_intrinsic
+      - file: book/sensitivity
+      - file: book/discussion
+  - caption: Appendix
+    chapters:
+      - file: book/data
+      - file: book/api
+      - file: book/bibliography

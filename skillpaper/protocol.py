@@ -309,6 +309,7 @@ class Results:
         try:
             with os.fdopen(fd, "wb") as fh:
                 np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; give it the usual mode
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -317,9 +318,17 @@ class Results:
 
     @classmethod
     def load(cls, path) -> Results:
-        """Read results written by :meth:`save`; a file of another format raises
-        ``ValueError``."""
-        with np.load(Path(path), allow_pickle=False) as data:
+        """Read results written by :meth:`save`; a file of another format, or a truncated or
+        empty one, raises ``ValueError``."""
+        try:
+            data = np.load(Path(path), allow_pickle=False)
+        except FileNotFoundError:
+            raise
+        except Exception as exc:  # not .npy/.npz (e.g. pickled), truncated, empty
+            raise ValueError(f"{path} is not a readable skillpaper results file: {exc}") from exc
+        if not isinstance(data, np.lib.npyio.NpzFile):  # a plain .npy array
+            raise ValueError(f"{path} is not a skillpaper results file")
+        with data:
             try:
                 header = json.loads(str(data["header"]))
             except KeyError as exc:
@@ -348,6 +357,12 @@ class Results:
         return same and all(
             np.array_equal(getattr(self, n), getattr(other, n), equal_nan=True) for n in names
         )
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _check_count(name: str, value) -> int:
