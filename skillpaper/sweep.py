@@ -100,10 +100,9 @@ def run_variant(
 ) -> Results:
     """One variant: :func:`run_protocol` of ``PaperConfig.from_dict(config)``.
 
-    Plain data in, :class:`Results` out, no disk I/O: the task an executor runs. The
-    compute time in seconds is recorded in ``meta["elapsed_s"]``."""
-    start = time.perf_counter()
-    res = run_protocol(
+    Plain data in, :class:`Results` out, no disk I/O: the task an executor runs
+    (:func:`run_protocol` records its wall time in ``meta["elapsed_seconds"]``)."""
+    return run_protocol(
         PaperConfig.from_dict(config),
         tuple(methods),
         trials=trials,
@@ -112,8 +111,6 @@ def run_variant(
         workers=workers,
         progress=progress or False,
     )
-    res.meta["elapsed_s"] = time.perf_counter() - start
-    return res
 
 
 # --- the result ------------------------------------------------------------------------
@@ -122,12 +119,17 @@ class SweepResult:
     """What :func:`sweep` returns.
 
     Attributes
-        variants: the changes of each variant (``variants[i]`` a dict field -> value).
-        labels: ``variant_label`` of each variant.
-        fields: every field varied somewhere in the sweep (the frame's extra columns).
-        results: ``results[i]``, the full :class:`Results` of variant ``i`` (arrays
+        variants
+            the changes of each variant (``variants[i]`` a dict field -> value).
+        labels
+            ``variant_label`` of each variant.
+        fields
+            every field varied somewhere in the sweep (the frame's extra columns).
+        results
+            ``results[i]``, the full :class:`Results` of variant ``i`` (arrays
             ``[method, trial, experiment, episode]``).
-        frame: a tidy :class:`pandas.DataFrame`, one row per (variant, method, trial), with
+        frame
+            a tidy :class:`pandas.DataFrame`, one row per (variant, method, trial), with
             columns ``variant``, ``label``, one per field in ``fields`` (the value the
             variant's config used), ``method``, ``trial`` and the per-trial statistics
             ``mean_steps`` (mean steps over every experiment and episode, the paired unit of
@@ -135,9 +137,11 @@ class SweepResult:
             ``mean_collisions``, ``mean_intrinsic`` (mean r_int per skill execution, NaN
             for methods without skills) and ``shortest_path``. (Episodes to converge and
             effect sizes: :mod:`skillpaper.stats` on ``results[i]``.)
-        computed: ``computed[i]`` is True if variant ``i`` was computed by this call, False
+        computed
+            ``computed[i]`` is True if variant ``i`` was computed by this call, False
             if it came from the cache.
-        wall_s: wall-clock seconds of this call.
+        wall_s
+            wall-clock seconds of this call.
     """
 
     variants: list[dict]
@@ -154,10 +158,9 @@ class SweepResult:
     @property
     def compute_s(self) -> float:
         """Seconds the variants took to compute when they were computed (this call or the
-        one that filled the cache), summed; a measure of cost independent of cache hits.
-        Variants cached by another writer (e.g. :func:`~skillpaper.cache.cached_protocol`)
-        carry no time and are left out."""
-        return float(sum(r.meta.get("elapsed_s", 0.0) for r in self.results))
+        one that filled the cache; ``meta["elapsed_seconds"]`` of each run), summed: the
+        cost of the sweep, whatever the cache hits."""
+        return float(sum(r.meta.get("elapsed_seconds", 0.0) for r in self.results))
 
     def index(self, **changes) -> int:
         """Position of the variant whose changes equal ``changes``."""
@@ -358,22 +361,32 @@ def sweep(
     """Run the protocol of Sec. IV-B for every variant of ``grid`` applied to ``base_config``.
 
     Parameters
-        base_config: the config the changes apply to (default :class:`PaperConfig`).
-        grid: a mapping field -> values (cartesian product) or a list of dicts of changes
+        base_config
+            the config the changes apply to (default :class:`PaperConfig`).
+        grid
+            a mapping field -> values (cartesian product) or a list of dicts of changes
             (see :func:`expand_grid`). Changes are validated by ``PaperConfig.replace``.
-        methods: the learners to run in every variant.
-        trials, experiments: default from the scale.
-        seed: master seed (SPEC §8).
-        executor: a :class:`concurrent.futures.Executor` that runs one :func:`run_variant`
+        methods
+            the learners to run in every variant.
+        trials, experiments
+            default from the scale.
+        seed
+            master seed (SPEC §8).
+        executor
+            a :class:`concurrent.futures.Executor` that runs one :func:`run_variant`
             task per uncached variant (e.g. ``distributed.Client(...).get_executor()``);
             ``None`` runs the variants one after the other in this process.
-        progress: a tqdm bar over variants (and, without an executor, a second bar over the
+        progress
+            a tqdm bar over variants (and, without an executor, a second bar over the
             current variant's trials and experiments). ``None``: only when stderr is a
             terminal; ``False``: never; ``True``: always.
-        directory: cache directory (default :func:`skillpaper.cache.cache_dir`).
-        scale: sets the number of episodes (overriding the configs') and the default trials
+        directory
+            cache directory (default :func:`skillpaper.cache.cache_dir`).
+        scale
+            sets the number of episodes (overriding the configs') and the default trials
             and experiments; default :func:`~skillpaper.scale.current_scale`.
-        workers: threads per variant (default: every core without an executor, 1 with one).
+        workers
+            threads per variant (default: every core without an executor, 1 with one).
 
     Returns
         :class:`SweepResult`. Every variant is cached as by
@@ -399,6 +412,9 @@ def sweep(
         for c in configs
     ]
     results: list[Results | None] = [_load(p, r) for p, r in zip(paths, reqs, strict=True)]
+    for res in results:
+        if res is not None:
+            res.meta["from_cache"] = True  # as cached_protocol marks its hits
     computed = [r is None for r in results]
     todo = [i for i, r in enumerate(results) if r is None]
 
@@ -411,6 +427,7 @@ def sweep(
 
     def finish(i: int, res: Results) -> None:
         res.save(paths[i])  # atomic: temporary file, then rename
+        res.meta["from_cache"] = False
         results[i] = res
         if bar is not None:
             bar.set_postfix_str(variant_label(variants[i])[:40], refresh=False)

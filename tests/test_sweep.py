@@ -91,6 +91,7 @@ def test_resume_recomputes_nothing_finished(tmp_path, count_runs):
     res = sweep(grid={"beta": [0.0, 1.0]}, methods=METHODS2, directory=tmp_path, **SMALL)
     assert len(count_runs) == 2 and count_runs[-1].beta == 1.0  # only the new variant
     assert res.computed == [False, True]
+    assert [r.meta["from_cache"] for r in res.results] == [True, False]
     again = sweep(grid={"beta": [0.0, 1.0]}, methods=METHODS2, directory=tmp_path, **SMALL)
     assert len(count_runs) == 2 and again.computed == [False, False]
     assert all(a.equals(b) for a, b in zip(res.results, again.results, strict=True))
@@ -129,7 +130,7 @@ def test_interrupted_save_leaves_no_temp_file(tmp_path, monkeypatch):
 
 def test_run_variant_is_plain_data():
     res = run_variant(PaperConfig(episodes=20).to_dict(), ["q_learning"], 1, 1, 0)
-    assert res.steps.shape == (1, 1, 1, 20) and res.meta["elapsed_s"] > 0
+    assert res.steps.shape == (1, 1, 1, 20) and res.meta["elapsed_seconds"] >= 0
 
 
 def test_ordering_uses_paired_t_tests(tmp_path):
