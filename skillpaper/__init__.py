@@ -5,7 +5,10 @@ The grid world with its sensors (:mod:`skillpaper.environment`), the affine inva
 feature of eqs. (1)-(3) (:mod:`skillpaper.invariant_feature`), skills and options
 (:mod:`skillpaper.skills`, :mod:`skillpaper.options`), the three learners
 (:mod:`skillpaper.q_learning`, :mod:`skillpaper.options`, :mod:`skillpaper.proposed`) and
-the protocol of Sec. IV-B (:mod:`skillpaper.protocol`).
+the protocol of Sec. IV-B (:mod:`skillpaper.protocol`), shared cached runs
+(:mod:`skillpaper.cache`), config sweeps (``skillpaper.sweep``), statistics
+(:mod:`skillpaper.stats`) and the paper's figures (:mod:`skillpaper.figures`,
+:mod:`skillpaper.curves`).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -21,6 +24,9 @@ from .invariant_feature import invariant_feature
 from .options import Options, build_options
 from .protocol import METHODS, Results, Trial, prepare_trial, run_experiment, run_protocol
 from .skills import Skill, acquire_skill, feature_sequence
+from .cache import cached_protocol
+from .scale import current_scale
+from .sweep import SweepResult, sweep  # note: shadows the module name skillpaper.sweep
 
 __all__ = [
     "__version__",
@@ -45,4 +51,8 @@ __all__ = [
     "prepare_trial",
     "run_experiment",
     "run_protocol",
+    "cached_protocol",
+    "current_scale",
+    "sweep",
+    "SweepResult",
 ]
