@@ -18,14 +18,14 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+source"
 
+from .cache import cached_protocol
 from .config import CHOICES, PaperConfig
 from .environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
 from .invariant_feature import invariant_feature
 from .options import Options, build_options
 from .protocol import METHODS, Results, Trial, prepare_trial, run_experiment, run_protocol
-from .skills import Skill, acquire_skill, feature_sequence
-from .cache import cached_protocol
 from .scale import current_scale
+from .skills import Skill, acquire_skill, feature_sequence
 from .sweep import SweepResult, sweep  # note: shadows the module name skillpaper.sweep
 
 __all__ = [
