@@ -67,6 +67,7 @@ sphinx:
   local_extensions:
     house_docstrings: book/_ext   # renders the package's plain-text docstrings as valid RST
   config:
+    numfig: false   # captions name the paper's figure numbers; no book-wide numbering
     autodoc_member_order: bysource
     autosummary_generate: false
     bibtex_reference_style: label   # in-text citations show the entry's label, e.g. [SPS99]
