@@ -1,0 +1,338 @@
+"""The update laws on hand-computed tiny cases: eq. (4); eq. (5) with (6) and (7); the bias of
+eq. (8) at t_Lambda = 1 and 3; one intra-option update and one interruption (SPEC §5); and the
+soft-max selection all of them use. Each kernel is called exactly as the learners call it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from skillpaper import DOWN, LEFT, RIGHT, UP, Room
+from skillpaper.environment import _reward, reward_params
+from skillpaper.invariant_feature import PINV
+from skillpaper.options import TERM_AREA_EXIT, TERM_AREA_OR_GOAL, _options_experiment
+from skillpaper.proposed import _intrinsic_reward, _proposed_experiment, _skill_update
+from skillpaper.q_learning import _q_update
+from skillpaper.softmax import _softmax_sample, softmax_probabilities, temperature
+
+REWARDS = reward_params(-0.1, -1.0, 5.0, "additive")
+
+
+def softmax_choice(values, tau, u):
+    """The index soft-max picks for uniform ``u``: the first whose cumulative probability
+    exceeds u (inverse-CDF draw, one uniform per choice as in the kernels)."""
+    p = softmax_probabilities(values, tau)
+    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
+
+
+# --- soft-max (Sec. IV-A) --------------------------------------------------------------------
+def test_softmax_probabilities_and_schedule():
+    p = softmax_probabilities([1.0, 0.0, 0.0, 0.5], tau=0.5)
+    e = np.exp(np.array([1.0, 0.0, 0.0, 0.5]) / 0.5)
+    np.testing.assert_allclose(p, e / e.sum())
+    assert temperature(0) == pytest.approx(0.2)
+    assert temperature(200) == pytest.approx(0.2 * math.exp(-1))
+    with pytest.raises(ValueError, match="tau=0"):
+        softmax_probabilities([0.0, 1.0], 0)
+
+
+def test_softmax_kernel_draws_by_the_probabilities():
+    rng = np.random.default_rng(0)
+    buf = np.empty(6)
+    for _ in range(2000):
+        n = int(rng.integers(1, 7))
+        values = rng.normal(size=6)
+        tau = float(rng.uniform(0.05, 2.0))
+        u = float(rng.random())
+        assert _softmax_sample(values, n, tau, u, buf) == softmax_choice(values[:n], tau, u)
+
+
+# --- eq. (4) -------------------------------------------------------------------------------------
+def test_one_update_of_eq4():
+    Q = np.zeros((3, 4))
+    Q[0, 1] = 0.5
+    Q[2] = [0.1, -0.3, 0.7, 0.2]
+    before = Q.copy()
+    _q_update(Q, 0, 1, -0.1, 2, 0.2, 0.95)
+    # (1 - 0.2) * 0.5 + 0.2 * (-0.1 + 0.95 * 0.7) = 0.4 + 0.113
+    assert Q[0, 1] == pytest.approx(0.513)
+    mask = np.ones_like(Q, dtype=bool)
+    mask[0, 1] = False
+    assert np.array_equal(Q[mask], before[mask])  # nothing else moves
+
+
+def test_eq4_on_a_collision_uses_the_old_max():
+    Q = np.zeros((2, 4))
+    Q[1] = [0.4, 0.0, -0.2, 0.1]
+    _q_update(Q, 1, 0, -1.1, 1, 0.2, 0.95)  # s' = s, max_a' Q(s', a') = 0.4 before the update
+    assert Q[1, 0] == pytest.approx(0.8 * 0.4 + 0.2 * (-1.1 + 0.95 * 0.4))
+
+
+# --- eqs. (5)-(7) --------------------------------------------------------------------------------
+def test_eq7_intrinsic_reward():
+    assert _intrinsic_reward(1.3, 2.5, 2.0, 10.0) == pytest.approx(2.0 * math.exp(-0.12))
+    assert _intrinsic_reward(2.5, 2.5, 2.0, 10.0) == pytest.approx(2.0)  # peak r_p at M = M_L
+    assert _intrinsic_reward(7.0, 2.0, 2.0, 10.0) == _intrinsic_reward(-3.0, 2.0, 2.0, 10.0)
+
+
+def hand_M(readings, split):
+    """eq. (1)-(3) written out: means, biased covariances, solve."""
+    a, b = np.asarray(readings[:split]), np.asarray(readings[split:])
+    mu_a, mu_b = a.mean(axis=0), b.mean(axis=0)
+    S = (a - mu_a).T @ (a - mu_a) / len(a) + (b - mu_b).T @ (b - mu_b) / len(b)
+    delta = mu_a - mu_b
+    return float(np.sqrt(delta @ np.linalg.solve(S, delta)))
+
+
+@pytest.mark.parametrize(("extrinsic", "bootstrap"), [(True, True), (False, True), (True, False)])
+def test_one_update_of_eq5(extrinsic, bootstrap):
+    alpha, gamma, r_p, rho, m_skill = 0.2, 0.95, 2.0, 10.0, 1.5
+    readings = [[0.0, 4.0], [1.0, 3.0], [2.0, 4.0], [2.0, 2.0], [3.0, 4.0]]  # k = 4 actions
+    xi_buf = np.full((8, 2), 99.0)  # rows past k + 1 must be ignored
+    xi_buf[:5] = readings
+    rewards = [-0.1, -1.1, -0.1, -0.1]
+    R = sum(gamma**t * r for t, r in enumerate(rewards))  # eq. (6), gamma^(t_L - 1)
+    QL = np.full((10, 3), 1.0)
+    Q = np.zeros((10, 4))
+    Q[7] = [0.3, 0.5, -0.2, 0.1]
+    r_int = _skill_update(
+        QL, 2, 1, 4, R, 7, Q, xi_buf, m_skill, alpha, gamma, r_p, rho,
+        extrinsic, bootstrap, PINV, 1e-3, 1e-10,
+    )  # fmt: skip
+    M = hand_M(readings, split=2)  # SPEC §3: Xi_a = the first floor(4/2) readings
+    expected_rint = r_p * math.exp(-abs(M - m_skill) / rho)  # eq. (7)
+    target = expected_rint + (R if extrinsic else 0.0) + (gamma**4 * 0.5 if bootstrap else 0.0)
+    assert r_int == pytest.approx(expected_rint, rel=1e-12)
+    assert QL[2, 1] == pytest.approx((1 - alpha) * 1.0 + alpha * target, rel=1e-12)  # eq. (5)
+    QL[2, 1] = 1.0
+    assert np.all(QL == 1.0)  # only (s_L, L) moves
+
+
+def test_eq5_after_one_step_has_no_intrinsic_reward():
+    """k = 1: the first half is empty, so r_int = 0 (SPEC §6)."""
+    QL = np.full((4, 1), 1.0)
+    Q = np.zeros((4, 4))
+    Q[3] = [0.0, 0.2, 0.0, 0.0]
+    xi_buf = np.array([[0.0, 4.0], [1.0, 3.0]])
+    r_int = _skill_update(
+        QL, 0, 0, 1, -1.1, 3, Q, xi_buf, 2.0, 0.2, 0.95, 2.0, 10.0, True, True, PINV, 1e-3, 1e-10
+    )
+    assert r_int == 0.0
+    assert QL[0, 0] == pytest.approx(0.8 + 0.2 * (-1.1 + 0.95 * 0.2))
+
+
+# --- the proposed kernel, driven directly -----------------------------------------------------
+def run_proposed(
+    room, skills, skill_M, rng_action, rng_skill, *, episodes=1, max_steps=3, beta=0.5,
+    gamma=0.95, tau0=0.2, qlam_init=1.0, alpha=0.2,
+):  # fmt: skip
+    """One call of the Algorithm 1 kernel with the arguments the protocol passes."""
+    lengths = np.array([len(s) for s in skills], dtype=np.int64)
+    actions = np.zeros((len(skills), lengths.max()), dtype=np.int64)
+    for i, s in enumerate(skills):
+        actions[i, : len(s)] = s
+    out = {
+        "steps": np.zeros(episodes, np.int32),
+        "returns": np.zeros(episodes),
+        "collisions": np.zeros(episodes, np.int32),
+        "intrinsic": np.full(episodes, np.nan),
+        "executions": np.zeros(episodes, np.int32),
+    }
+    out["Q"], out["QL"] = _proposed_experiment(
+        room.blocked, room.width, room.start_state, room.goal_state, REWARDS, room.range_sum,
+        episodes, max_steps, alpha, gamma, tau0, 200.0, 0, beta, 10.0, 2.0, qlam_init,
+        True, True, 0, 0, PINV, 1e-3, 1e-10, actions, lengths,
+        np.asarray(skill_M, dtype=np.float64), rng_action, rng_skill,
+        out["steps"], out["returns"], out["collisions"], out["intrinsic"], out["executions"],
+    )  # fmt: skip
+    return out
+
+
+def test_skill_execution_updates_eq5_with_eq6_and_eq7(drawn_room):
+    """A tiny temperature forces the biased action (Q = 0 elsewhere): the skill
+    (RIGHT, UP, RIGHT) walks (1,1) -> (2,1) -> bump into (2,2) -> (3,1), and eq. (5) is applied
+    once with R_L of eq. (6) over the three rewards and r_int of eq. (7)."""
+    r = drawn_room
+    gamma, m_skill = 0.95, 0.5
+    out = run_proposed(
+        r, [[RIGHT, UP, RIGHT]], [m_skill], np.random.default_rng(1), np.random.default_rng(2),
+        tau0=1e-6, gamma=gamma,
+    )  # fmt: skip
+    assert (out["steps"][0], out["collisions"][0], out["executions"][0]) == (3, 1, 1)
+    assert out["returns"][0] == pytest.approx(-0.1 - 1.1 - 0.1)
+    # Readings (odometer from (1,1), range sum): (1,1) [0, 4], (2,1) [1, 3] twice, (3,1) [2, 6].
+    # Split 1 | 3: mu_a = (0, 4), mu_b = (4/3, 4); Sigma_b = [[2/9, 2/3], [2/3, 2]] has rank 1
+    # along v = (1, 3)/sqrt(10) with eigenvalue 20/9; the pseudo-inverse gives
+    # M^2 = (delta . v)^2 / (20/9) = (16/90) (9/20) = 0.08.
+    M = math.sqrt(0.08)
+    r_int = 2.0 * math.exp(-abs(M - m_skill) / 10.0)
+    R = -0.1 + gamma * -1.1 + gamma**2 * -0.1
+    assert out["intrinsic"][0] == pytest.approx(r_int, rel=1e-9)
+    # bootstrap gamma^3 max_a Q((3,1), a) = 0: (3,1) was never left
+    assert out["QL"][r.start_state, 0] == pytest.approx(0.8 * 1.0 + 0.2 * (r_int + R), rel=1e-9)
+    untouched = np.delete(out["QL"][:, 0], r.start_state)
+    assert np.all(untouched == 1.0)
+    Q = np.zeros_like(out["Q"])
+    Q[r.state(1, 1), RIGHT] = 0.2 * -0.1
+    Q[r.state(2, 1), UP] = 0.2 * -1.1
+    Q[r.state(2, 1), RIGHT] = 0.2 * -0.1
+    np.testing.assert_allclose(out["Q"], Q, atol=1e-15)  # eq. (4); the bias is never stored
+
+
+def test_bias_of_eq8_at_steps_1_and_3(drawn_room):
+    """At t_L = 1 and t_L = 3 the kernel draws from softmax(Q(s, .) + beta gamma^-(t_L - 1)
+    Q_L e_{a_L(t_L)}). Replaying each run's uniforms through those probabilities (built here
+    with softmax_probabilities) must give the kernel's trajectory, over many runs. gamma = 0.5
+    makes gamma^-2 = 4 so that a wrong exponent changes the probabilities a lot."""
+    r = drawn_room
+    beta, gamma, qlam, tau = 0.5, 0.5, 0.25, 0.2
+    skill = [RIGHT, UP, UP, RIGHT]  # longer than the episode: t_L = 1, 2, 3, one skill
+    took_skill_action = np.zeros(3)
+    for seed in range(250):
+        out = run_proposed(
+            r, [skill], [1.0], np.random.default_rng(seed), np.random.default_rng(seed + 1000),
+            beta=beta, gamma=gamma, qlam_init=qlam, tau0=tau,
+        )  # fmt: skip
+        replay = np.random.default_rng(seed)
+        Q = np.zeros_like(out["Q"])
+        s, ret, coll = r.start_state, 0.0, 0
+        for t_l in (1, 2, 3):
+            values = Q[s].copy()
+            values[skill[t_l - 1]] += beta * gamma ** (-(t_l - 1)) * qlam  # eq. (8)
+            a = softmax_choice(values, tau, replay.random())
+            took_skill_action[t_l - 1] += a == skill[t_l - 1]
+            s2, collided = r.step(s, a)
+            rew = _reward(collided, s2 == r.goal_state, REWARDS)
+            _q_update(Q, s, a, rew, s2, 0.2, gamma)  # eq. (4), unbiased values
+            s, ret, coll = s2, ret + rew, coll + collided
+        assert out["collisions"][0] == coll and out["returns"][0] == pytest.approx(ret)
+        assert np.array_equal(out["Q"], Q), seed
+    # the bias is felt: P(a_L) = e^(b/tau) / (e^(b/tau) + 3) at a fresh cell, b = 0.125 at
+    # t_L = 1 (P = 0.38) and b = 0.5 at t_L = 3 (P = 0.80 at a fresh cell)
+    assert 0.28 < took_skill_action[0] / 250 < 0.48
+    assert took_skill_action[2] / 250 > 0.6
+
+
+def test_bias_of_eq8_decides_a_forced_choice(drawn_room):
+    """Tiny temperature: the agent bumps UP into (2,2) at t_L = 2, so Q((2,1), UP) = -0.22;
+    at t_L = 3 the skill asks UP again. With gamma = 0.5, beta = 0.5, Q_L = 0.15 the bias is
+    0.075, 0.15, 0.3 at t_L = 1, 2, 3: only gamma^-(t_L - 1) at t_L = 3 outweighs -0.22, so the
+    agent bumps a second time (an exponent of t_L - 2 or 0 would avoid it)."""
+    r = drawn_room
+    out = run_proposed(
+        r, [[RIGHT, UP, UP, RIGHT]], [1.0], np.random.default_rng(0), np.random.default_rng(1),
+        beta=0.5, gamma=0.5, qlam_init=0.15, tau0=1e-6,
+    )  # fmt: skip
+    assert out["collisions"][0] == 2
+    assert out["Q"][r.state(2, 1), UP] == pytest.approx(0.8 * -0.22 + 0.2 * -1.1)
+    low = run_proposed(
+        r, [[RIGHT, UP, UP, RIGHT]], [1.0], np.random.default_rng(0), np.random.default_rng(1),
+        beta=0.5, gamma=0.5, qlam_init=0.10, tau0=1e-6,
+    )  # fmt: skip
+    # bias 0.2 < 0.22: UP is not taken again (Q((2,1), UP) keeps its first update)
+    assert low["Q"][r.state(2, 1), UP] == pytest.approx(-0.22)
+
+
+# --- the options kernel: one intra-option update, one interruption -------------------------
+def run_options(room, opt_action, area, local_goal, termination, rng, *, episodes=1,
+                max_steps=3, tau0=1e-6, alpha=0.2, gamma=0.95):  # fmt: skip
+    out = {
+        "steps": np.zeros(episodes, np.int32),
+        "returns": np.zeros(episodes),
+        "collisions": np.zeros(episodes, np.int32),
+        "option_steps": np.zeros(episodes, np.int32),
+    }
+    out["Q"] = _options_experiment(
+        room.blocked, room.width, room.start_state, room.goal_state, REWARDS, episodes,
+        max_steps, alpha, gamma, tau0, 200.0, 0, opt_action, area, local_goal, termination,
+        rng, out["steps"], out["returns"], out["collisions"], out["option_steps"],
+    )  # fmt: skip
+    return out
+
+
+def seed_whose_first_draw_is(index, n):
+    """A seed whose first uniform picks ``index`` among ``n`` equal soft-max values."""
+    for seed in range(10_000):
+        if int(np.random.default_rng(seed).random() * n) == index:
+            return seed
+    raise AssertionError("no seed found")  # pragma: no cover
+
+
+def test_one_intra_option_update_and_one_interruption():
+    """3 x 3 empty room, one area, two options. Option 0: RIGHT at (1,1), DOWN at (2,1);
+    option 1: UP at (1,1), DOWN at (2,1).
+
+    Step 1: option 0 is drawn at (1,1) and moves RIGHT to (2,1); intra-option learning
+    updates the primitive RIGHT and option 0 (consistent), not option 1 (UP):
+    Q = 0.2 * (-0.1 + 0.95 * 0) = -0.02.
+    Step 2: option 0 continues (Q((2,1), o0) = 0 = max), bumps DOWN into the wall; both options
+    take DOWN there, so DOWN, o0 and o1 at (2,1) become 0.2 * (-1.1 + 0.95 * 0) = -0.22.
+    Step 3: Q((2,1), o0) = -0.22 < max = 0: the option is interrupted and soft-max draws
+    again among the three zero-valued primitives, so there is no second bump."""
+    room = Room(size=3, obstacles=np.zeros((0, 2)))
+    w = room.width
+    s0, s1 = room.state(1, 1), room.state(2, 1)
+    interior = room.blocked == 0
+    opt_action = np.full((w * w, 2), -1, dtype=np.int64)  # [state, option], as the kernel takes
+    opt_action[interior] = LEFT
+    opt_action[s0, 0], opt_action[s1, 0] = RIGHT, DOWN
+    opt_action[s0, 1], opt_action[s1, 1] = UP, DOWN
+    area = np.where(interior, 0, -1).astype(np.int64)
+    local_goal = np.zeros(w * w, dtype=np.uint8)
+    seed = seed_whose_first_draw_is(4, 6)  # choices: 4 primitives, then o0, o1
+    out = run_options(room, opt_action, area, local_goal, TERM_AREA_OR_GOAL,
+                      np.random.default_rng(seed))  # fmt: skip
+    replay = np.random.default_rng(seed)
+    replay.random()
+    third = [UP, RIGHT, LEFT][int(replay.random() * 3)]  # uniform among the zero-valued
+    assert out["steps"][0] == 3 and out["collisions"][0] == 1
+    assert out["option_steps"][0] == 2  # steps 1-2 inside option 0, step 3 a primitive
+    assert out["returns"][0] == pytest.approx(-1.3)
+    Q = np.zeros((w * w, 6))
+    Q[s0, RIGHT] = Q[s0, 4] = 0.2 * -0.1  # intra-option: primitive and consistent option
+    Q[s1, DOWN] = Q[s1, 4] = Q[s1, 5] = 0.2 * -1.1
+    Q[s1, third] = 0.2 * (-0.1 + 0.95 * 0.0)
+    np.testing.assert_allclose(out["Q"], Q, atol=1e-15)
+
+
+def test_option_terminates_on_leaving_its_area_or_at_its_local_goal():
+    """SPEC §5: an option stops on leaving its area, or on reaching the area's local goal
+    (``area_or_goal``; ``area_exit`` runs through it). One option: RIGHT at (1,1), DOWN
+    elsewhere. It is drawn at (1,1) and moves to (2,1); if it goes on, step 2 bumps DOWN
+    inside the option; if it stops, step 2 is a fresh draw, here a primitive."""
+    room = Room(size=3, obstacles=np.zeros((0, 2)))
+    w = room.width
+    s0, s1 = room.state(1, 1), room.state(2, 1)
+    interior = room.blocked == 0
+    opt_action = np.full((w * w, 1), -1, dtype=np.int64)
+    opt_action[interior] = DOWN
+    opt_action[s0, 0] = RIGHT
+    seed = next(
+        sd
+        for sd in range(10_000)
+        if int(np.random.default_rng(sd).random() * 5) == 4
+        and int(np.random.default_rng(sd).random(2)[1] * 5) < 4
+    )
+    cases = [  # (area of (2,1), (2,1) is a local goal, termination, option steps)
+        (0, False, TERM_AREA_OR_GOAL, 2),
+        (1, False, TERM_AREA_OR_GOAL, 1),
+        (0, True, TERM_AREA_OR_GOAL, 1),
+        (0, True, TERM_AREA_EXIT, 2),
+        (1, False, TERM_AREA_EXIT, 1),
+    ]
+    for area_s1, goal_s1, termination, expected in cases:
+        area = np.where(interior, 0, -1).astype(np.int64)
+        area[s1] = area_s1
+        local_goal = np.zeros(w * w, dtype=np.uint8)
+        local_goal[s1] = goal_s1
+        out = run_options(room, opt_action, area, local_goal, termination,
+                          np.random.default_rng(seed), max_steps=2, tau0=0.2)  # fmt: skip
+        assert out["option_steps"][0] == expected, (area_s1, goal_s1, termination)
+        # intra-option update of step 1 (U = 0 either way: (2,1) is fresh)
+        assert out["Q"][s0, RIGHT] == pytest.approx(-0.02) and out["Q"][s0, 4] == pytest.approx(
+            -0.02
+        )
+        if expected == 2:
+            assert out["collisions"][0] == 1  # the option's DOWN at (2,1)

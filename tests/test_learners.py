@@ -1,0 +1,373 @@
+"""The three learners: equivalences that must hold bit for bit, kernels against slow
+references written from SPEC §5-§6, learning against BFS, and the skills and options built
+from the acquisition rooms (Sec. IV-A, SPEC §4-§5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from skillpaper import PaperConfig, Skill, Trial, build_options, generate_room, invariant_feature
+from skillpaper.environment import _reward, reward_params
+from skillpaper.options import TERM_AREA_OR_GOAL
+from skillpaper.protocol import (
+    _ACTION_STREAM,
+    _LEARNING,
+    _SKILL_STREAM,
+    prepare_trial,
+    run_experiment,
+    stream,
+)
+from skillpaper.skills import feature_sequence
+from skillpaper.softmax import softmax_probabilities
+
+SEED = 0
+
+
+def softmax_choice(values, tau, u):
+    """Inverse-CDF soft-max draw from one uniform ``u`` (Sec. IV-A)."""
+    p = softmax_probabilities(values, tau)
+    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
+
+
+def learning_streams(trial, experiment, seed=SEED):
+    """Copies of the action and skill streams ``run_experiment`` uses (SPEC §8)."""
+    return (
+        stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM),
+        stream(seed, trial.index, _LEARNING, experiment, _SKILL_STREAM),
+    )
+
+
+def assert_same_bits(a, b, keys=("steps", "returns", "collisions", "Q")):
+    for key in keys:
+        assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, key
+        assert np.array_equal(a[key], b[key]), key
+
+
+# --- equivalences --------------------------------------------------------------------------
+@pytest.mark.parametrize("experiment", [0, 3])
+def test_proposed_with_beta_zero_is_q_learning(paper_config, paper_trial, experiment):
+    """SPEC §6: separate action and skill streams make beta = 0 exactly Q-learning."""
+    cfg = paper_config.replace(beta=0.0)
+    prop = run_experiment("proposed", cfg, paper_trial, SEED, experiment)
+    q = run_experiment("q_learning", cfg, paper_trial, SEED, experiment)
+    assert_same_bits(prop, q)
+    assert prop["executions"].sum() > 0  # skills were still executed and valued
+    assert not np.all(prop["Q_skill"] == cfg.skill_value_init)
+
+
+def test_proposed_with_beta_differs_from_q_learning(paper_config, paper_trial):
+    prop = run_experiment("proposed", paper_config, paper_trial, SEED, 0)
+    q = run_experiment("q_learning", paper_config, paper_trial, SEED, 0)
+    assert not np.array_equal(prop["steps"], q["steps"])
+
+
+def test_options_learner_without_options_is_q_learning(paper_config, paper_trial):
+    """SPEC §5 check: with no options the options learner is Q-learning bit for bit, both with
+    n_skills = 0 and with an Options object holding zero policies."""
+    cfg0 = paper_config.replace(n_skills=0)
+    trial0 = prepare_trial(cfg0, SEED, 0)
+    assert trial0.options is not None and trial0.options.n_policies == 0
+    assert np.array_equal(trial0.room.blocked, paper_trial.room.blocked)  # same layout stream
+    for x in (0, 1):
+        assert_same_bits(
+            run_experiment("options", cfg0, trial0, SEED, x),
+            run_experiment("q_learning", cfg0, trial0, SEED, x),
+        )
+    empty = build_options(paper_trial.room, [], paper_config.skill_room_size)
+    bare = dataclasses.replace(paper_trial, options=empty)
+    opt = run_experiment("options", paper_config, bare, SEED, 2)
+    assert_same_bits(opt, run_experiment("q_learning", paper_config, paper_trial, SEED, 2))
+    assert opt["executions"].sum() == 0
+    full = run_experiment("options", paper_config, paper_trial, SEED, 2)
+    assert full["executions"].sum() > 0 and not np.array_equal(full["steps"], opt["steps"])
+
+
+# --- the options kernel against SPEC §5 written out -----------------------------------------
+def options_reference(cfg, trial, experiment):
+    """Intra-option Q-learning with interruption, SPEC §5, step by step in Python."""
+    room, opts = trial.room, trial.options
+    act, area, goal_cell = opts.by_state, opts.area, opts.local_goal
+    n_pol = act.shape[1]
+    rewards = reward_params(cfg.step_reward, cfg.collision_reward, cfg.goal_reward, cfg.reward_rule)
+    rng, _ = learning_streams(trial, experiment)
+    Q = np.zeros((room.blocked.size, 4 + n_pol))
+    area_or_goal = opts.termination == TERM_AREA_OR_GOAL
+
+    def n_choices(s):  # the 4 primitives, then the area's options unless s is its local goal
+        return 4 if n_pol == 0 or (area_or_goal and goal_cell[s]) else 4 + n_pol
+
+    def beta(s, s2):  # an option of the area of s stops in s2
+        return area[s2] != area[s] or (area_or_goal and goal_cell[s2] == 1)
+
+    out = {k: [] for k in ("steps", "returns", "collisions", "executions")}
+    for e in range(cfg.episodes):
+        tau = cfg.tau(e)
+        s, option, t, ret, coll, inside = room.start_state, None, 0, 0.0, 0, 0
+        while t < cfg.max_steps:
+            n = n_choices(s)
+            if option is not None and Q[s, option] < Q[s, :n].max():
+                option = None  # interruption
+            if option is None:
+                c = softmax_choice(Q[s, :n], tau, rng.random())
+                option = c if c >= 4 else None
+            a = act[s, option - 4] if option is not None else c
+            inside += option is not None
+            s2, collided = room.step(s, a)
+            r = _reward(collided, s2 == room.goal_state, rewards)
+            best2 = Q[s2, : n_choices(s2)].max()
+            Q[s, a] = (1 - cfg.alpha) * Q[s, a] + cfg.alpha * (r + cfg.gamma * best2)
+            if n > 4:
+                for k in np.flatnonzero(act[s] == a):
+                    u = best2 if beta(s, s2) else Q[s2, 4 + k]
+                    Q[s, 4 + k] = (1 - cfg.alpha) * Q[s, 4 + k] + cfg.alpha * (r + cfg.gamma * u)
+            if option is not None and beta(s, s2):
+                option = None
+            s, t, ret, coll = s2, t + 1, ret + r, coll + collided
+            if s == room.goal_state:
+                break
+        for key, v in zip(out, (t, ret, coll, inside), strict=True):
+            out[key].append(v)
+    return {k: np.array(v) for k, v in out.items()} | {"Q": Q}
+
+
+@pytest.mark.parametrize("termination", ["area_or_goal", "area_exit"])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_options_kernel_matches_the_reference(termination, seed):
+    cfg = PaperConfig(
+        room_size=9, skill_room_size=3, skill_room_obstacles=1, n_obstacles=12, episodes=60,
+        max_steps=80, option_termination=termination, tau0=0.3,
+    )  # fmt: skip
+    rng = np.random.default_rng(seed)
+    room = generate_room(rng, 9, 12)
+    policies = [rng.integers(0, 4, size=25) for _ in range(3)]  # acquisition room width 5
+    trial = Trial(index=seed, room=room, options=build_options(room, policies, 3, termination))
+    got = run_experiment("options", cfg, trial, SEED, 0)
+    ref = options_reference(cfg, trial, 0)
+    for key in ("steps", "collisions", "executions"):
+        assert np.array_equal(got[key], ref[key]), key
+    np.testing.assert_allclose(got["returns"], ref["returns"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got["Q"], ref["Q"], rtol=1e-12, atol=1e-12)
+    assert ref["executions"].sum() > 0
+
+
+# --- the proposed kernel against Algorithm 1 written out ------------------------------------
+def skill_value_update(cfg, QL, Q, s_lam, lam, M_lam, k, R, s_end, readings):
+    """eq. (5) after k steps of skill ``lam`` begun in ``s_lam``, with R_L of eq. (6) and
+    r_int of eq. (7) from the k + 1 readings (0 if the first half is empty, SPEC §6)."""
+    r_int = 0.0
+    if k // 2 >= 1:
+        M = invariant_feature(
+            np.array(readings), split=k // 2, singular_handling=cfg.singular_handling,
+            ridge_eps=cfg.ridge_eps, rcond=cfg.pinv_rcond,
+        )  # fmt: skip
+        r_int = cfg.r_p * math.exp(-abs(M - M_lam) / cfg.rho)
+    target = r_int
+    target += R if cfg.skill_value_extrinsic else 0.0
+    target += cfg.gamma**k * Q[s_end].max() if cfg.skill_value_bootstrap else 0.0
+    QL[s_lam, lam] = (1 - cfg.alpha) * QL[s_lam, lam] + cfg.alpha * target
+    return r_int
+
+
+def proposed_reference(cfg, trial, experiment):
+    """Algorithm 1 with eqs. (4)-(8) and SPEC §6's interpretations, step by step in Python."""
+    room, skills = trial.room, trial.skills
+    rewards = reward_params(cfg.step_reward, cfg.collision_reward, cfg.goal_reward, cfg.reward_rule)
+    rng_a, rng_k = learning_streams(trial, experiment)
+    g, alpha = cfg.gamma, cfg.alpha
+    Q = np.zeros((room.blocked.size, 4))
+    QL = np.full((room.blocked.size, len(skills)), cfg.skill_value_init)
+    out = {k: [] for k in ("steps", "returns", "collisions", "intrinsic", "executions")}
+
+    def xi(s, origin):
+        return room.xi(s, origin=origin, metric=cfg.odometer_metric)
+
+    for e in range(cfg.episodes):
+        tau = cfg.tau(e)
+        s = room.start_state
+        lam = softmax_choice(QL[s], tau, rng_k.random())
+        s_lam, k, R = s, 0, 0.0
+        origin = s
+        readings = [xi(s, origin)]
+        t, ret, coll, r_ints = 0, 0.0, 0, []
+
+        while t < cfg.max_steps:
+            values = Q[s].copy()
+            a_lam = skills[lam].actions[k]
+            values[a_lam] += cfg.beta * g**-(k) * QL[s_lam, lam]  # eq. (8), t_L = k + 1
+            a = softmax_choice(values, tau, rng_a.random())
+            s2, collided = room.step(s, a)
+            done = s2 == room.goal_state
+            r = _reward(collided, done, rewards)
+            Q[s, a] = (1 - alpha) * Q[s, a] + alpha * (r + g * Q[s2].max())  # eq. (4)
+            R += g**k * r  # eq. (6)
+            k += 1
+            readings.append(xi(s2, origin))
+            t, ret, coll = t + 1, ret + r, coll + collided
+            if k == skills[lam].length or done:
+                r_ints.append(
+                    skill_value_update(cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s2, readings)
+                )
+                k, R = 0, 0.0
+                if not done:
+                    lam = softmax_choice(QL[s2], tau, rng_k.random())
+                    s_lam = s2
+                    if cfg.odometer_origin == "skill_start":
+                        origin = s2
+                    readings = [xi(s2, origin)]
+            s = s2
+            if done:
+                break
+        if k > 0:  # Algorithm 1's last update, for an execution cut short
+            r_ints.append(
+                skill_value_update(cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s, readings)
+            )
+        mean_rint = np.mean(r_ints) if r_ints else np.nan
+        for key, v in zip(out, (t, ret, coll, mean_rint, len(r_ints)), strict=True):
+            out[key].append(v)
+    return {k: np.array(v) for k, v in out.items()} | {"Q": Q, "Q_skill": QL}
+
+
+def compare_proposed(cfg, trial, experiment=0):
+    got = run_experiment("proposed", cfg, trial, SEED, experiment)
+    ref = proposed_reference(cfg, trial, experiment)
+    for key in ("steps", "collisions", "executions"):
+        assert np.array_equal(got[key], ref[key]), key
+    np.testing.assert_allclose(got["returns"], ref["returns"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got["intrinsic"], ref["intrinsic"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(got["Q"], ref["Q"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(got["Q_skill"], ref["Q_skill"], rtol=1e-9, atol=1e-12)
+    return ref
+
+
+def test_proposed_kernel_matches_algorithm_1(paper_config, paper_trial):
+    ref = compare_proposed(paper_config.replace(episodes=3), paper_trial)
+    assert ref["executions"].sum() > 20 and np.isfinite(ref["intrinsic"]).all()
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"odometer_origin": "skill_start", "odometer_metric": "manhattan"},
+        {"singular_handling": "ridge", "skill_value_extrinsic": False, "beta": 2.0},
+        {"skill_value_bootstrap": False, "r_p": 0.0, "reward_rule": "exclusive"},
+    ],
+)
+def test_proposed_kernel_matches_algorithm_1_on_variants(changes):
+    """Short random skills (lengths 1..4), so that skills switch and get cut short often."""
+    cfg = PaperConfig(episodes=6, max_steps=70, tau0=0.5, **changes)
+    rng = np.random.default_rng(7)
+    room = generate_room(rng, 15, 30)
+    skills = tuple(
+        Skill(actions=rng.integers(0, 4, size=n), M=float(m), room=room, policy=None, episodes=0)
+        for n, m in zip((1, 2, 3, 4), (0.5, 1.0, 2.0, 3.0), strict=True)
+    )
+    ref = compare_proposed(cfg, Trial(index=4, room=room, skills=skills))
+    assert ref["executions"].sum() > 50
+
+
+# --- learning works ----------------------------------------------------------------------------
+def test_q_learning_approaches_the_shortest_path(paper_config, paper_trial):
+    """Paper scale (300 episodes): the last 50 episodes average within 2x the BFS shortest
+    path (soft-max still explores at episode 300)."""
+    shortest = paper_trial.room.shortest_path_length()
+    assert shortest == paper_trial.shortest_path
+    lasts = []
+    for x in range(4):
+        steps = run_experiment("q_learning", paper_config, paper_trial, SEED, x)["steps"]
+        assert steps.min() >= shortest  # no episode beats BFS
+        lasts.append(steps[-50:].mean())
+        assert steps[-50:].mean() < steps[:50].mean()  # it learned something
+    assert np.mean(lasts) < 2 * shortest, lasts
+
+
+def walk_is_clean(room, actions):
+    """The final cell of ``actions`` from (1,1), whether it revisits a cell or collides."""
+    s, seen, clean = room.start_state, {room.start_state}, True
+    for a in actions:
+        s2, collided = room.step(s, int(a))
+        clean &= not collided and s2 not in seen
+        seen.add(s2)
+        s = s2
+    return room.cell(s), clean
+
+
+def test_acquired_skills_reach_the_goal_without_revisits(paper_config, paper_trial):
+    """Sec. IV-A / SPEC §4: each skill's A_L, walked in its acquisition room from (1,1),
+    ends at (5,5) without revisiting a cell; M_L is the invariant feature of that walk."""
+    assert len(paper_trial.skills) == paper_config.n_skills
+    for sk in paper_trial.skills:
+        assert sk.room.size == 5 and len(sk.room.obstacles) == paper_config.skill_room_obstacles
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 5) and clean
+        assert sk.length >= sk.room.shortest_path_length() == 8
+        states, _ = sk.room.walk(sk.actions)
+        xi = feature_sequence(sk.room, states)
+        assert sk.M == pytest.approx(invariant_feature(xi), rel=1e-12)  # SPEC §3 split
+        assert 1 <= sk.episodes <= paper_config.skill_episodes
+        # the stored greedy policy reproduces A_L
+        s, acts = sk.room.start_state, []
+        for _ in range(sk.length):
+            acts.append(int(sk.policy[s]))
+            s, _ = sk.room.step(s, acts[-1])
+        assert acts == list(sk.actions) and s == sk.room.goal_state
+
+
+def test_shortest_acceptance_gives_shortest_skills():
+    cfg = PaperConfig(skill_acceptance="shortest")
+    trial = prepare_trial(cfg, seed=5, trial=1)
+    for sk in trial.skills:
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 5) and clean
+        assert sk.length == sk.room.shortest_path_length()
+
+
+def test_skill_sources(paper_config, paper_trial):
+    """SPEC §4 ablation: random skills keep length and M_L; other-goal skills reach (5,1)."""
+    rnd = prepare_trial(paper_config.replace(skill_source="random"), SEED, 0)
+    assert [s.length for s in rnd.skills] == [s.length for s in paper_trial.skills]
+    assert [s.M for s in rnd.skills] == [s.M for s in paper_trial.skills]
+    assert any(
+        not np.array_equal(a.actions, b.actions)
+        for a, b in zip(rnd.skills, paper_trial.skills, strict=True)
+    )
+    other = prepare_trial(paper_config.replace(skill_source="other_goal"), SEED, 0)
+    for sk in other.skills:
+        assert sk.room.goal == (5, 1)
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 1) and clean
+    # the options still come from the (5,5) acquisitions
+    for a, b in zip(other.option_sources, paper_trial.skills, strict=True):
+        assert np.array_equal(a.policy, b.policy)
+
+
+def test_options_are_built_from_the_acquisition_policies(paper_config, paper_trial):
+    """Fig. 8 / SPEC §5: nine 5 x 5 areas, each with all five acquisition policies."""
+    opts, room = paper_trial.options, paper_trial.room
+    assert opts.n_policies == 5 and opts.n_options == 45
+    assert [
+        s.policy is t.policy
+        for s, t in zip(paper_trial.option_sources, paper_trial.skills, strict=True)
+    ] == [True] * 5
+    assert opts.local_goal.sum() == 9
+    for x in range(1, 16):
+        for y in range(1, 16):
+            s = room.state(x, y)
+            i, j = (x - 1) // 5, (y - 1) // 5
+            lx, ly = x - 5 * i, y - 5 * j
+            assert opts.area[s] == 3 * j + i
+            assert opts.local_goal[s] == (lx == 5 and ly == 5)
+            for k, src in enumerate(paper_trial.option_sources):
+                assert opts.action[k, s] == src.policy[src.room.state(lx, ly)]
+                assert opts.by_state[s, k] == opts.action[k, s]
+    walls = np.flatnonzero(room.blocked)
+    walls = walls[[room.cell(w)[0] in (0, 16) or room.cell(w)[1] in (0, 16) for w in walls]]
+    assert np.all(opts.area[walls] == -1) and np.all(opts.action[:, walls] == -1)
+    separate = prepare_trial(paper_config.replace(options_share_rooms=False), SEED, 0)
+    assert not any(
+        np.array_equal(a.policy, b.policy)
+        for a, b in zip(separate.option_sources, separate.skills, strict=True)
+    )
