@@ -16,7 +16,7 @@ from urllib.parse import unquote, urldefrag, urlparse
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-HTML = ROOT / "_build" / "html"
+HTML = Path(os.environ.get("SKILLPAPER_HTML", ROOT / "_build" / "html"))
 CHROMIUM = os.environ.get("SKILLPAPER_CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
 FLAGS = [
     "--headless",
@@ -34,7 +34,14 @@ pytestmark = pytest.mark.skipif(not HTML.is_dir(), reason="the book is not built
 
 
 def _pages() -> list[Path]:
-    return sorted(p for p in HTML.glob("*.html") if p.name not in ("search.html", "genindex.html"))
+    """Every page of the book (not Sphinx's search and index pages, nor static files)."""
+    skip = {"search.html", "genindex.html", "py-modindex.html", "index.html"}
+    return sorted(
+        p
+        for p in HTML.rglob("*.html")
+        if p.name not in skip
+        and not any(part.startswith("_") for part in p.relative_to(HTML).parts)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -51,11 +58,18 @@ def browser():
 
 def test_there_are_pages():
     names = {p.name for p in _pages()}
-    for chapter in ("intro.html", "main_results.html", "bibliography.html"):
-        assert chapter in names, f"{chapter} missing from _build/html"
+    import yaml
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = [toc["root"]] + [
+        c["file"] for part in toc.get("parts", [toc]) for c in part.get("chapters", [])
+    ]
+    for file in files:
+        page = Path(file).name + ".html"
+        assert page in names, f"{page} (from _toc.yml) missing from the built book"
 
 
-@pytest.mark.parametrize("page", _pages() if HTML.is_dir() else [], ids=lambda p: p.name)
+@pytest.mark.parametrize("page", _pages() if HTML.is_dir() else [], ids=lambda p: p.stem)
 def test_page(browser, page: Path):
     ctx = browser.new_context(viewport={"width": 1280, "height": 1600})
     tab = ctx.new_page()
@@ -87,5 +101,5 @@ def test_page(browser, page: Path):
     )
     assert not [e for e in errors if "Error" in e], f"{page.name}: error outputs {errors}"
     if page.name == "main_results.html":
-        tab.screenshot(path=str(ROOT / "_build" / "main_results.png"), full_page=True)
+        tab.screenshot(path=str(HTML.parent / "main_results.png"), full_page=True)
     ctx.close()
