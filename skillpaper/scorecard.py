@@ -86,6 +86,9 @@ LINKED_CHAPTERS = (
     "invariant_feature",
     "skills_options",
     "main_results",
+    "ablation_beta",
+    "ablation_intrinsic",
+    "sensitivity",
     "discussion",
 )
 
