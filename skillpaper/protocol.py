@@ -309,7 +309,7 @@ class Results:
         try:
             with os.fdopen(fd, "wb") as fh:
                 np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
-            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; give it the usual mode
+            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it 0600; give it the usual mode
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -359,10 +359,15 @@ class Results:
         )
 
 
-def _umask() -> int:
+def _read_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+#: The process umask, read once at import (os.umask can only be read by setting it, which
+#: would race with threads creating files).
+_UMASK = _read_umask()
 
 
 def _check_count(name: str, value) -> int:
