@@ -17,6 +17,7 @@ parts:
       - file: book/discussion
   - caption: Appendix
     chapters:
+      - file: book/compute
       - file: book/data
       - file: book/api
       - file: book/bibliography

@@ -90,6 +90,8 @@ LINKED_CHAPTERS = (
     "ablation_intrinsic",
     "sensitivity",
     "discussion",
+    "compute",
+    "data",
 )
 
 #: M values printed in Sec. II for the paths of Figs. 3 (M1 = M2) and 4 (M3 longer, M4
