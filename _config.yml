@@ -11,12 +11,22 @@ only_build_toc_files: true
 exclude_patterns:
   - _build
   - .venv
+  - .git
+  - .ci
+  - .pytest_cache
+  - .hypothesis
+  - .ruff_cache
+  - .skillpaper_cache
+  - .numba_cache
   - "**.ipynb_checkpoints"
   - README.md
+  - LICENSE
   - benchmarks
+  - skillpaper
   - tests
   - tests_browser
   - book/_ext
+  - book/data
 
 #######################################################################################
 # Execution (mapped by jupyter-book onto MyST-NB's nb_execution_* settings)
