@@ -81,7 +81,8 @@ class Preset:
         engine_trials, engine_experiments: trials x experiments timed per method (engine).
         reference_trials: trials (experiment 0 of each) timed per method (reference).
         worker_trials: trials (x 10 experiments, 3 methods) of the 1-versus-2-worker
-            comparison, repeated ``worker_repeats`` times.
+            comparison, repeated ``worker_repeats`` times; each pair first waits up to
+            ``quiet_wait`` seconds for an idle machine.
         full_protocol: time the full paper protocol (30 x 10 x 300, 2 workers)
             ``protocol_repeats`` times; otherwise it is extrapolated from the worker runs.
         growth_trials, growth_experiments: the sizes of the trials x experiments growth.
@@ -98,6 +99,7 @@ class Preset:
     reference_trials: int
     worker_trials: int
     worker_repeats: int
+    quiet_wait: float
     full_protocol: bool
     growth_trials: tuple[int, ...]
     growth_experiments: int
@@ -112,21 +114,21 @@ PRESETS = {
     "default": Preset(
         "default", episodes=300, repeats=5, protocol_repeats=3, engine_trials=5,
         engine_experiments=10, reference_trials=2, worker_trials=10, worker_repeats=5,
-        full_protocol=True,
+        quiet_wait=5.0, full_protocol=True,
         growth_trials=(1, 2, 4, 8), growth_experiments=10, room_sizes=(15, 30, 60),
         room_trials=2, room_experiments=5, compile=True, memory=True,
     ),
     "quick": Preset(
         "quick", episodes=300, repeats=3, protocol_repeats=3, engine_trials=2,
         engine_experiments=5, reference_trials=1, worker_trials=3, worker_repeats=3,
-        full_protocol=False,
+        quiet_wait=0.0, full_protocol=False,
         growth_trials=(1, 2, 4), growth_experiments=5, room_sizes=(15, 30, 60),
         room_trials=1, room_experiments=3, compile=False, memory=False,
     ),
     "smoke": Preset(
         "smoke", episodes=60, repeats=2, protocol_repeats=2, engine_trials=1,
         engine_experiments=3, reference_trials=1, worker_trials=2, worker_repeats=2,
-        full_protocol=False,
+        quiet_wait=0.0, full_protocol=False,
         growth_trials=(1, 2, 4), growth_experiments=2, room_sizes=(15, 30, 60),
         room_trials=1, room_experiments=2, compile=False, memory=False,
     ),
@@ -301,17 +303,36 @@ def _time_protocol(config, methods, trials, experiments, workers, seed=0) -> dic
         config, methods, trials=trials, experiments=experiments, seed=seed, workers=workers
     )
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    m1 = _machine_busy()
-    others = None
-    if m0 and m1 and m1[1] > m0[1]:
-        cores = os.cpu_count() or 1
-        busy_cores = (m1[0] - m0[0]) / (m1[1] - m0[1]) * cores
-        others = max(busy_cores - cpu / wall, 0.0)
+    others = _others(m0, _machine_busy(), cpu / wall)
     return {"wall": wall, "cpu": cpu, "others": others, "steps": int(res.steps.sum())}
+
+
+def _others(m0, m1, own_cores: float) -> float | None:
+    """Cores kept busy by other processes between two :func:`_machine_busy` snapshots, given
+    the cores this process used meanwhile."""
+    if not (m0 and m1 and m1[1] > m0[1]):
+        return None
+    busy_cores = (m1[0] - m0[0]) / (m1[1] - m0[1]) * (os.cpu_count() or 1)
+    return max(busy_cores - own_cores, 0.0)
 
 
 #: A run counts as quiet when other processes kept less than this many cores busy.
 QUIET_CORES = 0.25
+
+
+def _wait_for_quiet(timeout: float, window: float = 0.5) -> float:
+    """Wait until the whole machine is idle over ``window`` seconds (less than 0.1 core
+    busy), at most ``timeout`` seconds; returns the seconds waited."""
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout:
+        a = _machine_busy()
+        time.sleep(window)
+        b = _machine_busy()
+        if a is None or b is None or b[1] <= a[1]:
+            break
+        if (b[0] - a[0]) / (b[1] - a[1]) * (os.cpu_count() or 1) < 0.1:
+            break
+    return time.perf_counter() - t0
 
 
 def measure_workers(preset: Preset, config: PaperConfig) -> dict:
@@ -321,10 +342,13 @@ def measure_workers(preset: Preset, config: PaperConfig) -> dict:
     CPU time over wall time of the 2-worker runs (2.0 when both threads ran all the time);
     ``others`` the cores other processes kept busy during each pair (the larger of its two
     runs); ``quiet`` the median ratio over the pairs with ``others < QUIET_CORES`` (None if
-    fewer than two), the speed-up the machine shows when it is not shared."""
+    fewer than two), the speed-up the machine shows when it is not shared. Each pair waits
+    up to ``preset.quiet_wait`` seconds for the machine to be idle first (``waited``)."""
     trials, experiments = preset.worker_trials, PAPER_EXPERIMENTS
     runs = {1: [], 2: []}
+    waited = []
     for _ in range(preset.worker_repeats):
+        waited.append(_wait_for_quiet(preset.quiet_wait))
         for w in (1, 2):
             runs[w].append(_time_protocol(config, METHODS, trials, experiments, w))
     wall = {w: [r["wall"] for r in runs[w]] for w in (1, 2)}
@@ -354,6 +378,7 @@ def measure_workers(preset: Preset, config: PaperConfig) -> dict:
         "others_median": _median(others) if None not in others else None,
         "quiet": _median(quiet) if len(quiet) >= 2 else None,
         "quiet_pairs": len(quiet),
+        "waited": waited,
         "steps": runs[1][0]["steps"],
     }
 
@@ -361,10 +386,12 @@ def measure_workers(preset: Preset, config: PaperConfig) -> dict:
 def measure_full_protocol(preset: Preset, config: PaperConfig) -> dict:
     """Wall time of the full paper protocol: 30 trials x 10 experiments x 300 episodes,
     all three methods, on every core (Sec. IV-B)."""
-    runs = [
-        _time_protocol(config, METHODS, PAPER_TRIALS, PAPER_EXPERIMENTS, os.cpu_count())
-        for _ in range(preset.protocol_repeats)
-    ]
+    runs = []
+    for _ in range(preset.protocol_repeats):
+        _wait_for_quiet(preset.quiet_wait)
+        runs.append(
+            _time_protocol(config, METHODS, PAPER_TRIALS, PAPER_EXPERIMENTS, os.cpu_count())
+        )
     return {
         "trials": PAPER_TRIALS,
         "experiments": PAPER_EXPERIMENTS,
@@ -417,17 +444,19 @@ def measure_growth_room(preset: Preset, config: PaperConfig, seed: int = 0) -> l
         items = [(tr, x) for tr in trials for x in range(preset.room_experiments)]
         run_experiment("q_learning", cfg.replace(episodes=1), trials[0], seed, 0)
         cpus = []
+        m0, w0 = _machine_busy(), time.perf_counter()
         for _ in range(preset.repeats):
             cpu, _, steps = _time_runs(
                 lambda it, cfg=cfg: run_experiment("q_learning", cfg, it[0], seed, it[1]), items
             )
             cpus.append(cpu)
+        others = _others(m0, _machine_busy(), sum(cpus) / (time.perf_counter() - w0))
         cpu = _median(cpus)
         rows.append({
             "room_size": size, "n_obstacles": cfg.n_obstacles, "runs": len(items),
             "prepare_ms": prep * 1e3, "ms_per_experiment": cpu / len(items) * 1e3,
             "ns_per_step": cpu / steps * 1e9, "steps": steps,
-            "steps_per_episode": steps / len(items) / cfg.episodes,
+            "steps_per_episode": steps / len(items) / cfg.episodes, "others": others,
         })  # fmt: skip
     return rows
 
@@ -485,15 +514,26 @@ print(json.dumps({"trials": trials, "experiments": experiments, "workers": worke
 """
 
 
+def _children_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _subprocess_json(script: str, *args: str, env: dict | None = None) -> tuple[dict, float]:
+    """Run ``script`` in a fresh interpreter; its last stdout line as JSON, plus
+    ``process_wall`` and ``process_cpu`` (user + system CPU seconds of the whole process)."""
     env = {**os.environ, **(env or {})}
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_ROOT), env.get("PYTHONPATH")]))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _children_cpu()
     proc = subprocess.run(
         [sys.executable, "-c", script, *args],
         capture_output=True, text=True, env=env, check=True, cwd=_ROOT,
     )  # fmt: skip
-    return json.loads(proc.stdout.strip().splitlines()[-1]), time.perf_counter() - t0
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["process_cpu"] = _children_cpu() - c0
+    return out, time.perf_counter() - t0
 
 
 def measure_compile() -> dict:
@@ -689,7 +729,8 @@ def format_report(result: dict) -> str:
         f"the 2-worker runs got {w['cores_used_2']:.2f} cores of CPU time; other processes "
         f"kept {_fmt(w['others_median'], '.2f', '?')} cores busy (median); speed-up in quiet "
         f"pairs: {_fmt(w['quiet'], '.2f', 'none quiet')}"
-        f"{'x' if w['quiet'] is not None else ''})",
+        f"{'x' if w['quiet'] is not None else ''}; waited {sum(w['waited']):.0f} s in all for "
+        "an idle machine)",
     ]
     fp = result.get("full_protocol")
     if fp:
@@ -703,6 +744,11 @@ def format_report(result: dict) -> str:
             f"(compile {c['compile_seconds']:.1f} s; import {c['cold']['import']:.1f} s); "
             f"with the cache: import {c['warm']['import']:.1f} s + first call "
             f"{c['warm']['first_call']:.2f} s = cached start {c['cached_start_seconds']:.1f} s"
+        )
+        lines.append(
+            f"  (whole fresh processes: {c['cold']['process']:.1f} s wall / "
+            f"{c['cold']['process_cpu']:.1f} s CPU with the empty cache, "
+            f"{c['warm']['process']:.1f} s / {c['warm']['process_cpu']:.1f} s with the cache)"
         )
     lines += ["", "Growth with trials x experiments (run_protocol, 3 methods, 1 worker, median):"]
     for r in result["growth_runs"]:
@@ -722,7 +768,7 @@ def format_report(result: dict) -> str:
             f"  {r['room_size']:>3} x {r['room_size']:<3} ({r['n_obstacles']:>3} obstacles): "
             f"{r['ms_per_experiment']:6.2f} ms per experiment, {r['ns_per_step']:6.1f} ns/step, "
             f"{r['steps_per_episode']:5.1f} steps per episode; trial preparation "
-            f"{r['prepare_ms']:.1f} ms"
+            f"{r['prepare_ms']:.1f} ms; others kept {_fmt(r.get('others'), '.2f', '?')} cores busy"
         )
     mem = result.get("memory")
     if mem:
@@ -748,7 +794,7 @@ def plot_growth(result: dict, title_suffix: str = ""):
     per experiment and per step against the room size."""
     import matplotlib.pyplot as plt
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4))
     g = result["growth_runs"]
     x = np.array([r["runs"] for r in g])
     xs = np.linspace(0, x.max(), 50)
@@ -762,7 +808,7 @@ def plot_growth(result: dict, title_suffix: str = ""):
                  label=f"linear fit ({clock}), R$^2$ = {fit['r2']:.3f}")  # fmt: skip
     ax1.set_xlabel("trials x experiments (3 methods each)")
     ax1.set_ylabel("time of run_protocol, 1 worker [s]")
-    ax1.set_title("Growth with the number of runs" + title_suffix)
+    ax1.set_title("(a) against the number of runs")
     ax1.legend()
     room = result["growth_room"]
     sizes = [r["room_size"] for r in room]
@@ -783,7 +829,8 @@ def plot_growth(result: dict, title_suffix: str = ""):
     h1, l1 = ax2.get_legend_handles_labels()
     h2, l2 = ax3.get_legend_handles_labels()
     ax2.legend(h1 + h2, l1 + l2, loc="upper left", fontsize="small")
-    ax2.set_title("Growth with the room size (Q-learning, step limit 300)" + title_suffix)
+    ax2.set_title("(b) against the room size (Q-learning, step limit 300)")
+    fig.suptitle("Growth of the compute cost" + title_suffix)
     fig.tight_layout()
     return fig
 
