@@ -25,6 +25,9 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "odometer_origin": ("episode_start", "skill_start"),
     "odometer_metric": ("euclidean", "manhattan"),
     "singular_handling": ("pinv", "ridge"),
+    "feature_split": ("floor", "ceil"),
+    "skill_execution": ("fixed_length", "until_deviation"),
+    "cut_short_intrinsic": ("partial", "zero"),
     "skill_acceptance": ("no_revisit", "shortest"),
     "option_termination": ("area_or_goal", "area_exit"),
     "skill_source": ("acquired", "random", "other_goal"),
@@ -74,6 +77,10 @@ class PaperConfig:
     ridge_eps: float = 1e-3
     """Ridge added to the covariance when ``singular_handling == "ridge"``. SPEC §3
     [choice]; the sensitivity chapter sweeps 1e-6, 1e-3, 1e-1."""
+    feature_split: str = "floor"
+    """Where "the half point of the skill" (Sec. IV-A) cuts the T+1 readings of an execution:
+    Xi_a = the first floor(T/2) (``"floor"``) or the first T+1-floor(T/2) (``"ceil"``).
+    SPEC §3 [choice]."""
     pinv_rcond: float = 1e-10
     """Eigenvalues below ``pinv_rcond * largest`` count as zero in the pseudo-inverse.
     SPEC §3 [choice]."""
@@ -113,6 +120,14 @@ class PaperConfig:
     """Peak intrinsic reward r_p^int of eq. (7). Sec. IV-A [paper]; 0 removes r_int."""
     skill_value_init: float = 1.0
     """Initial Q_Lambda(s, Lambda) for every state-skill pair. Sec. IV-A [paper]."""
+    skill_execution: str = "fixed_length"
+    """A skill runs its T_Lambda steps whatever actions are chosen (``"fixed_length"``), or
+    its execution ends after the first step whose chosen action is not a_Lambda(t_Lambda)
+    (``"until_deviation"``, then updated as a cut-short execution). SPEC §6 [choice]."""
+    cut_short_intrinsic: str = "partial"
+    """r_int of an execution cut short (destination, step limit, deviation): from the partial
+    sequence when both halves are non-empty (``"partial"``) or always 0 (``"zero"``).
+    SPEC §6 [choice]."""
     skill_value_extrinsic: bool = True
     """Include R_Lambda of eq. (6) in the target of eq. (5). Ablation switch; True is the
     paper."""

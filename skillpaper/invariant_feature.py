@@ -23,15 +23,33 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["invariant_feature", "half_split", "SINGULAR_MODES"]
+__all__ = ["invariant_feature", "half_split", "SINGULAR_MODES", "SPLIT_RULES"]
 
 PINV, RIDGE = 0, 1
 SINGULAR_MODES = {"pinv": PINV, "ridge": RIDGE}
 
+SPLIT_FLOOR, SPLIT_CEIL = 0, 1
+#: Readings of Xi_a for n = T + 1 readings: ``"floor"`` the first floor(T/2) (SPEC §3
+#: default), ``"ceil"`` the first n - floor(T/2), so that Xi_a is the longer part.
+SPLIT_RULES = {"floor": SPLIT_FLOOR, "ceil": SPLIT_CEIL}
 
-def half_split(n: int) -> int:
-    """Readings in Xi_a for a sequence of ``n`` readings (``n - 1`` actions), SPEC §3."""
+
+@njit(cache=True, nogil=True, inline="always")
+def _half_split(n, rule):
+    """Kernel of :func:`half_split`."""
+    if rule == SPLIT_CEIL:
+        return n - (n - 1) // 2
     return (n - 1) // 2
+
+
+def half_split(n: int, rule: str = "floor") -> int:
+    """Readings in Xi_a for a sequence of ``n`` readings (``n - 1`` actions), SPEC §3.
+
+    ``rule="floor"`` (default): the first floor((n - 1)/2); ``"ceil"``: the mirror split,
+    Xi_b gets floor((n - 1)/2). Either way both parts are non-empty for n >= 3."""
+    if rule not in SPLIT_RULES:
+        raise ValueError(f"feature_split={rule!r} is not one of {tuple(SPLIT_RULES)}")
+    return int(_half_split(int(n), SPLIT_RULES[rule]))
 
 
 @njit(cache=True, nogil=True)

@@ -38,12 +38,16 @@ import numpy as np
 from numba import njit
 
 from .environment import _move, _odometer, _reward
-from .invariant_feature import _invariant_feature
+from .invariant_feature import _half_split, _invariant_feature
 from .q_learning import _max4, _q_update
 from .softmax import _softmax_sample, _temperature
 
 ORIGIN_EPISODE, ORIGIN_SKILL = 0, 1
 ORIGIN_CODES = {"episode_start": ORIGIN_EPISODE, "skill_start": ORIGIN_SKILL}
+FIXED_LENGTH, UNTIL_DEVIATION = 0, 1
+EXECUTION_CODES = {"fixed_length": FIXED_LENGTH, "until_deviation": UNTIL_DEVIATION}
+PARTIAL_SEQUENCE, PARTIAL_ZERO = 0, 1
+PARTIAL_CODES = {"partial": PARTIAL_SEQUENCE, "zero": PARTIAL_ZERO}
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -72,12 +76,17 @@ def _skill_update(
     singular_mode,
     ridge_eps,
     rcond,
+    split_rule,
+    partial_rule,
+    complete,
 ):
     """Update of eq. (5) after k >= 1 steps of skill ``lam`` begun in ``s_skill``; returns
-    r_int. ``xi_buf[:k + 1]`` holds the readings of the execution."""
-    split = k // 2  # SPEC §3: Xi_a = the first floor(k/2) of the k + 1 readings
-    if split >= 1:
-        M = _invariant_feature(xi_buf, k + 1, split, singular_mode, ridge_eps, rcond)  # (1)-(3)
+    r_int. ``xi_buf[:k + 1]`` holds the readings of the execution; ``complete`` is False for
+    an execution cut short (its r_int follows ``partial_rule``, SPEC §6)."""
+    n = k + 1
+    split = _half_split(n, split_rule)  # SPEC §3: default Xi_a = the first floor(k/2) readings
+    if 1 <= split <= n - 1 and (complete or partial_rule == PARTIAL_SEQUENCE):
+        M = _invariant_feature(xi_buf, n, split, singular_mode, ridge_eps, rcond)  # (1)-(3)
         r_int = _intrinsic_reward(M, M_skill, r_p, rho)  # eq. (7)
     else:
         r_int = 0.0
@@ -116,6 +125,9 @@ def _proposed_experiment(
     singular_mode,
     ridge_eps,
     rcond,
+    split_rule,
+    exec_rule,
+    partial_rule,
     skill_actions,
     skill_len,
     skill_M,
@@ -174,7 +186,8 @@ def _proposed_experiment(
             coll += collided
             t += 1
             # --- if t_Lambda = T_Lambda (or s' is the destination): update Q_Lambda by (5) ---
-            if k == skill_len[lam] or done:
+            complete = k == skill_len[lam]
+            if complete or done or (exec_rule == UNTIL_DEVIATION and a != a_lam):
                 rsum += _skill_update(
                     QL,
                     s_skill,
@@ -194,6 +207,9 @@ def _proposed_experiment(
                     singular_mode,
                     ridge_eps,
                     rcond,
+                    split_rule,
+                    partial_rule,
+                    complete,
                 )
                 nexec += 1
                 k = 0
@@ -230,6 +246,9 @@ def _proposed_experiment(
                 singular_mode,
                 ridge_eps,
                 rcond,
+                split_rule,
+                partial_rule,
+                False,
             )
             nexec += 1
         steps[e] = t

@@ -27,9 +27,9 @@ import numpy as np
 
 from .config import PaperConfig
 from .environment import Room, generate_room, metric_code, reward_params
-from .invariant_feature import SINGULAR_MODES
+from .invariant_feature import SINGULAR_MODES, SPLIT_RULES
 from .options import Options, _options_experiment, build_options
-from .proposed import ORIGIN_CODES, _proposed_experiment
+from .proposed import EXECUTION_CODES, ORIGIN_CODES, PARTIAL_CODES, _proposed_experiment
 from .q_learning import _q_learning_experiment
 from .skills import Skill, acquire_skill, random_skill
 
@@ -181,6 +181,8 @@ def run_experiment(
             c.skill_value_init, c.skill_value_extrinsic, c.skill_value_bootstrap,
             ORIGIN_CODES[c.odometer_origin], metric_code(c.odometer_metric),
             SINGULAR_MODES[c.singular_handling], c.ridge_eps, c.pinv_rcond,
+            SPLIT_RULES[c.feature_split], EXECUTION_CODES[c.skill_execution],
+            PARTIAL_CODES[c.cut_short_intrinsic],
             actions, lengths, skill_M, rng_action, rng_skill,
             out["steps"], out["returns"], out["collisions"], out["intrinsic"],
             out["executions"],

@@ -21,7 +21,7 @@ from numba import njit
 
 from .config import PaperConfig
 from .environment import Room, _odometer, generate_room, metric_code, reward_params
-from .invariant_feature import invariant_feature
+from .invariant_feature import half_split, invariant_feature
 from .q_learning import _greedy_policy, _greedy_rollout, _q_learning_episode
 from .softmax import _temperature
 
@@ -76,6 +76,7 @@ def skill_feature(room: Room, actions, config: PaperConfig) -> float:
         return 0.0
     return invariant_feature(
         xi,
+        split=half_split(len(xi), config.feature_split),
         singular_handling=config.singular_handling,
         ridge_eps=config.ridge_eps,
         rcond=config.pinv_rcond,

@@ -99,7 +99,7 @@ def test_one_update_of_eq5(extrinsic, bootstrap):
     Q[7] = [0.3, 0.5, -0.2, 0.1]
     r_int = _skill_update(
         QL, 2, 1, 4, R, 7, Q, xi_buf, m_skill, alpha, gamma, r_p, rho,
-        extrinsic, bootstrap, PINV, 1e-3, 1e-10,
+        extrinsic, bootstrap, PINV, 1e-3, 1e-10, 0, 0, True,
     )  # fmt: skip
     M = hand_M(readings, split=2)  # SPEC §3: Xi_a = the first floor(4/2) readings
     expected_rint = r_p * math.exp(-abs(M - m_skill) / rho)  # eq. (7)
@@ -117,8 +117,9 @@ def test_eq5_after_one_step_has_no_intrinsic_reward():
     Q[3] = [0.0, 0.2, 0.0, 0.0]
     xi_buf = np.array([[0.0, 4.0], [1.0, 3.0]])
     r_int = _skill_update(
-        QL, 0, 0, 1, -1.1, 3, Q, xi_buf, 2.0, 0.2, 0.95, 2.0, 10.0, True, True, PINV, 1e-3, 1e-10
-    )
+        QL, 0, 0, 1, -1.1, 3, Q, xi_buf, 2.0, 0.2, 0.95, 2.0, 10.0, True, True, PINV, 1e-3, 1e-10,
+        0, 0, True,
+    )  # fmt: skip
     assert r_int == 0.0
     assert QL[0, 0] == pytest.approx(0.8 + 0.2 * (-1.1 + 0.95 * 0.2))
 
@@ -143,7 +144,7 @@ def run_proposed(
     out["Q"], out["QL"] = _proposed_experiment(
         room.blocked, room.width, room.start_state, room.goal_state, REWARDS, room.range_sum,
         episodes, max_steps, alpha, gamma, tau0, 200.0, 0, beta, 10.0, 2.0, qlam_init,
-        True, True, 0, 0, PINV, 1e-3, 1e-10, actions, lengths,
+        True, True, 0, 0, PINV, 1e-3, 1e-10, 0, 0, 0, actions, lengths,
         np.asarray(skill_M, dtype=np.float64), rng_action, rng_skill,
         out["steps"], out["returns"], out["collisions"], out["intrinsic"], out["executions"],
     )  # fmt: skip
