@@ -254,7 +254,7 @@ def _softmax_loop(Q, n, tau, rng, reps, draw):
     for i in range(reps):
         s = i % Q.shape[0]
         if draw:
-            acc += _softmax_sample(Q[s], n, tau, rng.random(), buf)
+            acc += _softmax_sample(Q, s, n, tau, rng.random(), buf)
         else:
             acc += Q[s, i % n] + rng.random()
     return acc

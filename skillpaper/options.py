@@ -185,7 +185,7 @@ def _options_experiment(
                 if Q[s, current] < best:
                     current = -1
             if current < 0:
-                choice = _softmax_sample(Q[s], n_av, tau, rng.random(), buf)
+                choice = _softmax_sample(Q, s, n_av, tau, rng.random(), buf)
                 if choice >= 4:
                     current = choice
                     a = opt_action[s, choice - 4]

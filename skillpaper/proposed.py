@@ -146,14 +146,14 @@ def _proposed_experiment(
     n_skills = skill_len.shape[0]
     Q = np.zeros((blocked.size, 4))  # initially Q = 0 (Sec. IV-A)
     QL = np.full((blocked.size, n_skills), qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
-    qb = np.empty(4)
+    qb = np.empty((1, 4))  # the biased row of eq. (8)
     buf = np.empty(max(4, n_skills))
     xi_buf = np.empty((skill_len.max() + 1, 2))
     for e in range(episodes):
         tau = _temperature(e, tau0, tau_decay, tau_origin)
         # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
         s = start
-        lam = _softmax_sample(QL[s], n_skills, tau, rng_skill.random(), buf)
+        lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), buf)
         s_skill = s
         k = 0  # actions executed in the current skill; t_Lambda = k + 1
         R = 0.0
@@ -168,10 +168,10 @@ def _proposed_experiment(
         while t < max_steps:
             # --- bias Q(s, a_Lambda) by (8); select a using the biased values ---
             for a in range(4):
-                qb[a] = Q[s, a]
+                qb[0, a] = Q[s, a]
             a_lam = skill_actions[lam, k]
-            qb[a_lam] = qb[a_lam] + beta * gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
-            a = _softmax_sample(qb, 4, tau, rng_action.random(), buf)
+            qb[0, a_lam] = qb[0, a_lam] + beta * gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
+            a = _softmax_sample(qb, 0, 4, tau, rng_action.random(), buf)
             # --- act; get sensor data and calculate xi; observe r_ext and s' ---
             s2, collided = _move(blocked, s, a, width)
             done = s2 == goal
@@ -216,7 +216,7 @@ def _proposed_experiment(
                 R = 0.0
                 if not done:
                     # select next skill Lambda' using Q_Lambda(s', .)
-                    lam = _softmax_sample(QL[s2], n_skills, tau, rng_skill.random(), buf)
+                    lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), buf)
                     s_skill = s2
                     if odo_origin == ORIGIN_SKILL:
                         origin = s_skill

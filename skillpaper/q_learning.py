@@ -44,7 +44,7 @@ def _q_learning_episode(
     collisions = 0
     t = 0
     while t < max_steps:
-        a = _softmax_sample(Q[s], 4, tau, rng.random(), buf)
+        a = _softmax_sample(Q, s, 4, tau, rng.random(), buf)
         s2, collided = _move(blocked, s, a, width)
         r = _reward(collided, s2 == goal, rewards)
         _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)

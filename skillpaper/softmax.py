@@ -17,17 +17,24 @@ __all__ = ["softmax_probabilities", "temperature"]
 
 
 @njit(cache=True, nogil=True)
-def _softmax_sample(values, n, tau, u, buf):
-    """Index in ``[0, n)`` drawn with probability softmax(values[:n] / tau), from uniform ``u``.
+def _softmax_sample(table, row, n, tau, u, buf):
+    """Index in ``[0, n)`` drawn with probability softmax(table[row, :n] / tau), from the
+    uniform ``u`` (inverse-CDF draw).
 
-    ``buf`` is scratch space of length >= n (no allocation in the hot loop)."""
-    m = values[0]
+    The row is indexed in place (no view is made in the hot loop); ``buf`` is scratch space of
+    length >= n. The largest value's weight is exp(0) = 1 exactly, so its exp is skipped."""
+    im = 0
+    m = table[row, 0]
     for i in range(1, n):
-        if values[i] > m:
-            m = values[i]
+        if table[row, i] > m:
+            m = table[row, i]
+            im = i
     total = 0.0
     for i in range(n):
-        w = math.exp((values[i] - m) / tau)
+        if i == im:
+            w = 1.0
+        else:
+            w = math.exp((table[row, i] - m) / tau)
         buf[i] = w
         total += w
     threshold = u * total

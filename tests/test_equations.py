@@ -46,7 +46,9 @@ def test_softmax_kernel_draws_by_the_probabilities():
         values = rng.normal(size=6)
         tau = float(rng.uniform(0.05, 2.0))
         u = float(rng.random())
-        assert _softmax_sample(values, n, tau, u, buf) == softmax_choice(values[:n], tau, u)
+        assert _softmax_sample(values.reshape(1, -1), 0, n, tau, u, buf) == softmax_choice(
+            values[:n], tau, u
+        )
 
 
 # --- eq. (4) -------------------------------------------------------------------------------------
