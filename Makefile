@@ -34,14 +34,17 @@ test: venv
 		echo "no notebooks under book/ yet: skipping nbmake"; \
 	fi
 
+# The execution cache of jupyter-book is keyed by the notebooks' code only: when the
+# package's source changes, it is dropped so that no page shows results of older code.
 book: venv
-	@if [ -f _toc.yml ]; then \
-		echo "SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going"; \
-		SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going; \
-	else \
-		echo "no _toc.yml yet: running $(PY) -m skillpaper"; \
-		$(PY) -m skillpaper; \
-	fi
+	@fp=$$(cat skillpaper/*.py | sha256sum | cut -c1-16); \
+	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
+		echo "package source changed: dropping the notebook execution cache"; \
+		rm -rf _build/.jupyter_cache; \
+	fi; \
+	echo "SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going"; \
+	SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going && \
+	echo "$$fp" > _build/.package_fingerprint
 
 # Needs the built book and Debian's chromium (installed by .ci/run).
 browser-test: venv

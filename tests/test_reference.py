@@ -15,19 +15,14 @@ rejects a real difference (Q-learning against the proposed method).
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import stats
 
-# benchmarks/ sits beside the package at the repository root and is not installed
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks import reference as ref  # noqa: E402
-from skillpaper import PaperConfig, invariant_feature, prepare_trial, run_experiment  # noqa: E402
-from skillpaper.environment import _reward, reward_params  # noqa: E402
+from benchmarks import reference as ref  # the repository root is on pythonpath (pyproject)
+from skillpaper import PaperConfig, invariant_feature, prepare_trial, run_experiment
+from skillpaper.environment import _reward, reward_params
 from skillpaper.softmax import softmax_probabilities  # noqa: E402
 
 #: Experiments per implementation in the distribution tests.
