@@ -39,8 +39,8 @@ test: venv
 book: venv
 	@fp=$$(cat skillpaper/*.py | sha256sum | cut -c1-16); \
 	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
-		echo "package source changed: dropping the notebook execution cache"; \
-		rm -rf _build/.jupyter_cache; \
+		echo "package source changed: dropping the execution cache and the doctrees"; \
+		rm -rf _build/.jupyter_cache _build/.doctrees _build/jupyter_execute; \
 	fi; \
 	echo "SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going"; \
 	SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going && \
