@@ -1,0 +1,57 @@
+"""The book's notebooks as committed: no outputs (the build executes them), every chapter in
+the table of contents, and scale taken from the environment, never typed in."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = sorted((ROOT / "book").glob("*.ipynb"))
+
+
+def _toc_files() -> set[str]:
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = {toc["root"]}
+    for part in toc.get("parts", [toc]):
+        files.update(c["file"] for c in part.get("chapters", []))
+    return files
+
+
+def test_there_are_chapters():
+    assert len(NOTEBOOKS) >= 6
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_committed_without_outputs(path):
+    nb = json.loads(path.read_text())
+    for i, cell in enumerate(nb["cells"]):
+        if cell["cell_type"] == "code":
+            assert cell.get("outputs") == [], f"{path.name} cell {i} has outputs"
+            assert cell.get("execution_count") is None, f"{path.name} cell {i} has a count"
+    assert nb["metadata"]["kernelspec"]["name"] == "python3"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_in_the_table_of_contents(path):
+    assert f"book/{path.stem}" in _toc_files(), f"{path.name} is not in _toc.yml"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_scale_comes_from_the_environment(path):
+    """No notebook sets SKILLPAPER_SCALE or names a scale in code (SPEC §9)."""
+    nb = json.loads(path.read_text())
+    code = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
+    assert "os.environ[" not in code and "setenv" not in code
+    for literal in ('"paper"', "'paper'", '"smoke"', "'smoke'"):
+        assert f"current_scale({literal})" not in code, f"{path.name} fixes its scale"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_says_how_to_rerun(path):
+    nb = json.loads(path.read_text())
+    text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    assert "SKILLPAPER_SCALE=smoke" in text, f"{path.name} does not say how to rerun it"
