@@ -58,10 +58,14 @@ def stream(seed: int, *key: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key)))
 
 
+def _check_index(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+        raise ValueError(f"{name}={value!r} must be a non-negative integer")
+    return int(value)
+
+
 def _check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed={seed!r} must be a non-negative integer")
-    return int(seed)
+    return _check_index("seed", seed)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,6 +95,7 @@ class Trial:
 def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool = True) -> Trial:
     """Draw trial ``trial``: the test room, then (if ``with_skills``) skills and options."""
     seed = _check_seed(seed)
+    trial = _check_index("trial", trial)
     room = generate_room(
         stream(seed, trial, _LAYOUT), config.room_size, config.n_obstacles, config.sensor_range
     )
@@ -137,6 +142,7 @@ def run_experiment(
     """
     _check_method(method)
     seed = _check_seed(seed)
+    experiment = _check_index("experiment", experiment)
     c = config
     room = trial.room
     n = c.episodes

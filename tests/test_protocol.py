@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 import skillpaper.cache as cache_module
-from skillpaper import METHODS, PaperConfig, Results, run_protocol
+from skillpaper import METHODS, PaperConfig, Results, prepare_trial, run_experiment, run_protocol
 from skillpaper.cache import cached_protocol
 from skillpaper.scale import SCALES, current_scale
 
@@ -246,3 +246,13 @@ def test_results_rejects_unknown_names(small_run):
         small_run.metric("reward")
     with pytest.raises(ValueError, match="method 'sarsa' is not in these results"):
         small_run.index("sarsa")
+
+
+def test_trial_and_experiment_indices_are_checked():
+    with pytest.raises(ValueError, match=r"trial=-1 must be a non-negative integer"):
+        prepare_trial(SMALL, 0, -1)
+    trial = prepare_trial(SMALL, 0, 0)
+    with pytest.raises(ValueError, match=r"experiment=1\.5 must be a non-negative integer"):
+        run_experiment("q_learning", SMALL, trial, 0, 1.5)
+    with pytest.raises(ValueError, match=r"method 'sarsa' is not one of"):
+        run_experiment("sarsa", SMALL, trial, 0, 0)
