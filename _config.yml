@@ -72,6 +72,7 @@ launch_buttons:
 sphinx:
   recursive_update: true   # merge the keys below into jupyter-book's defaults, do not replace them
   extra_extensions:
+    - sphinx-mathjax-offline   # MathJax served from _static: formulas render without network
     - sphinx.ext.autodoc
     - sphinx.ext.autosummary
   local_extensions:

@@ -91,8 +91,12 @@ def test_page(browser, page: Path):
         if not target.exists():
             missing.append(href)
     assert not missing, f"{page.name}: broken internal links: {missing}"
-    # no traceback or error output cell
+    # formulas typeset (MathJax is served from _static, no network needed)
+    if tab.locator(".math").count():
+        tab.wait_for_selector("mjx-container", timeout=15000)
     text = tab.inner_text("body")
+    assert "\\(" not in text and "\\[" not in text, f"{page.name} shows untypeset math"
+    # no traceback or error output cell
     for marker in ERROR_MARKERS:
         assert marker not in text, f"{page.name} shows {marker!r}"
     errors = tab.eval_on_selector_all(
