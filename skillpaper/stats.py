@@ -33,6 +33,7 @@ __all__ = [
     "trial_statistic",
     "converged",
     "convergence_episode",
+    "paired_t",
     "paired_tests",
     "bootstrap_ci",
     "bootstrap_band",
@@ -214,27 +215,40 @@ def _pairs(methods) -> list[tuple[str, str]]:
     return [(a, b) for i, a in enumerate(present) for b in present[i + 1 :]]
 
 
+def paired_t(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Paired t-test of ``x[trial]`` against ``y[trial]``: ``(t, p)``, p two-sided
+    (scipy.stats.ttest_rel) — the test of Sec. IV-B.
+
+    Edge cases in the open: fewer than two pairs give ``(nan, nan)``; if every difference
+    is the same, t is +-inf and p is 0 (t is nan and p is 1 when the difference is 0).
+    NaN pairs are not dropped (they make t and p NaN)."""
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    d = x - y
+    if d.size < 2:
+        return float("nan"), float("nan")
+    if np.all(d == d[0]):
+        return (float(np.sign(d[0]) * np.inf), 0.0) if d[0] != 0 else (float("nan"), 1.0)
+    res = sps.ttest_rel(x, y)
+    return float(res.statistic), float(res.pvalue)
+
+
 def _paired(x: np.ndarray, y: np.ndarray, seed: int = _SEED) -> dict:
-    """Paired t-test, Cohen's d_z, bootstrap CI of the mean difference and Wilcoxon
-    signed-rank test for ``x[trial]`` against ``y[trial]``.
+    """Paired t-test (:func:`paired_t`), Cohen's d_z, bootstrap CI of the mean difference
+    and Wilcoxon signed-rank test for ``x[trial]`` against ``y[trial]``.
 
     Edge cases in the open: if every difference is the same, t and d_z are +-inf (nan when
     the difference is 0) and p is 0 (1 when the difference is 0); if every difference is 0
     the Wilcoxon p is 1."""
     d = x - y
     n = d.size
-    mean_d = float(d.mean())
-    sd_d = float(d.std(ddof=1)) if n > 1 else float("nan")
-    if n > 1 and sd_d == 0.0:
-        t = np.sign(mean_d) * np.inf if mean_d != 0 else float("nan")
-        p = 0.0 if mean_d != 0 else 1.0
+    t, p = paired_t(x, y)
+    if n < 2:
+        dz = float("nan")
+    elif np.all(d == d[0]):
         dz = t
-    elif n > 1:
-        res = sps.ttest_rel(x, y)
-        t, p = float(res.statistic), float(res.pvalue)
-        dz = mean_d / sd_d
     else:
-        t = p = dz = float("nan")
+        dz = float(d.mean()) / float(d.std(ddof=1))
     if n < 2:
         w = float("nan")
     elif np.all(d == 0):

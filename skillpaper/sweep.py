@@ -222,10 +222,13 @@ class SweepResult:
 
         The trials of two variants share their seeds (SPEC §8 common random numbers), so the
         comparison is paired: mean of the per-trial ``statistic``, its mean difference from
-        the reference and the two-sided p of the paired t-test (as in :meth:`ordering`).
+        the reference and the two-sided p of the paired t-test
+        (:func:`skillpaper.stats.paired_t`, as in :meth:`ordering`).
         Returns a DataFrame with one row per variant: variant, label, fields..., mean,
         diff, p."""
         import pandas as pd
+
+        from .stats import paired_t
 
         ref = self._trial_values(reference, method, statistic)
         rows = []
@@ -233,7 +236,7 @@ class SweepResult:
             x = self._trial_values(i, method, statistic)
             row = {"variant": i, "label": label}
             row.update({f: getattr(self.results[i].config, f) for f in self.fields})
-            row.update(mean=float(x.mean()), diff=float((x - ref).mean()), p=_paired_p(x, ref))
+            row.update(mean=float(x.mean()), diff=float((x - ref).mean()), p=paired_t(x, ref)[1])
             rows.append(row)
         return pd.DataFrame(rows)
 
@@ -254,12 +257,14 @@ class SweepResult:
         < Q-learning in steps, paired t-test between every two methods, p < 0.001.)
 
         The paired unit is the trial (SPEC §8 [choice]); the test is
-        ``scipy.stats.ttest_rel`` (two-sided) on the per-trial ``statistic``. Returns a
+        :func:`skillpaper.stats.paired_t` (``scipy.stats.ttest_rel``, two-sided, the test of
+        :func:`skillpaper.stats.paired_tests`) on the per-trial ``statistic``. Returns a
         DataFrame with one row per variant: the mean of each method, the p-value of every
         pair (``p_<a>_<b>``), ``ordered`` (the means are in ``order``) and ``holds``
-        (ordered and every p < ``alpha``). The p-values are those of
-        :func:`skillpaper.stats.paired_tests` on the same per-trial means."""
+        (ordered and every p < ``alpha``)."""
         import pandas as pd
+
+        from .stats import paired_t
 
         pairs = list(itertools.combinations(order, 2))
         rows = []
@@ -274,27 +279,13 @@ class SweepResult:
             row.update({m: float(wide[m].mean()) for m in order})
             ps = []
             for a, b in pairs:
-                p = _paired_p(wide[a].to_numpy(), wide[b].to_numpy())
+                p = paired_t(wide[a].to_numpy(), wide[b].to_numpy())[1]
                 row[f"p_{a}_{b}"] = p
                 ps.append(p)
             row["ordered"] = all(row[a] < row[b] for a, b in itertools.pairwise(order))
             row["holds"] = bool(row["ordered"] and all(p < alpha for p in ps))
             rows.append(row)
         return pd.DataFrame(rows)
-
-
-def _paired_p(x: np.ndarray, y: np.ndarray) -> float:
-    """Two-sided p of the paired t-test of ``x[trial]`` against ``y[trial]``
-    (``scipy.stats.ttest_rel``; as :func:`skillpaper.stats.paired_tests`, a constant
-    difference gives p = 0, or 1 when it is 0)."""
-    from scipy import stats
-
-    d = np.asarray(x, dtype=np.float64) - np.asarray(y, dtype=np.float64)
-    if d.size < 2:
-        return float("nan")
-    if np.all(d == d[0]):
-        return 0.0 if d[0] != 0 else 1.0
-    return float(stats.ttest_rel(x, y).pvalue)
 
 
 def _trial_frame(res: Results, variant: int, label: str, values: dict):
