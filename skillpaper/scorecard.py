@@ -494,15 +494,13 @@ def _nanmean(a, axis=None):
 
 
 def _paired_p(x: np.ndarray, y: np.ndarray) -> float:
-    """Two-sided paired t-test p of ``x[trial]`` vs ``y[trial]`` (NaN pairs dropped; NaN if
-    fewer than two pairs or no spread)."""
-    from scipy import stats as sps
+    """Two-sided paired t-test p of ``x[trial]`` vs ``y[trial]`` with NaN pairs dropped
+    (:func:`skillpaper.stats.paired_t`: NaN if fewer than two pairs; 0 if every difference
+    is the same, 1 if it is 0)."""
+    from .stats import paired_t
 
     ok = np.isfinite(x) & np.isfinite(y)
-    d = x[ok] - y[ok]
-    if d.size < 2 or np.all(d == d[0]):
-        return float("nan") if d.size < 2 else (0.0 if d[0] != 0 else 1.0)
-    return float(sps.ttest_rel(x[ok], y[ok]).pvalue)
+    return paired_t(x[ok], y[ok])[1]
 
 
 def intrinsic_trend(results) -> dict:
