@@ -35,9 +35,8 @@ import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
 from .config import PaperConfig, field_doc, field_names
+from .export import atomic_write, export_results, new_file_mode, write_results
 from .protocol import METHODS, Results, run_protocol
 from .scale import SCALES, Scale, current_scale
 
@@ -46,15 +45,10 @@ __all__ = [
     "build_parser",
     "parse_assignment",
     "config_from_assignments",
-    "trial_means_frame",
-    "export_results",
     "summary_frame",
     "available_figures",
     "FIGURES",
 ]
-
-#: Metrics of :class:`~skillpaper.protocol.Results`, in column order.
-METRICS = ("steps", "returns", "collisions", "intrinsic", "executions")
 
 #: Where each paper figure is drawn: module and whether it needs protocol results.
 FIGURES: dict[int, str] = {
@@ -126,30 +120,8 @@ def config_from_assignments(assignments: Sequence[str] = ()) -> PaperConfig:
 
 
 # ---------------------------------------------------------------------------------------
-# Results as tables and files
+# Results as tables and files (the files: :mod:`skillpaper.export`)
 # ---------------------------------------------------------------------------------------
-def trial_means_frame(results: Results):
-    """A trial's curve per method (the mean over its experiments, Sec. IV-B) as a tidy
-    :class:`pandas.DataFrame`: one row per (method, trial, episode), columns ``method``,
-    ``trial``, ``episode``, the five metrics (float64; ``intrinsic`` NaN where no skill was
-    executed) and the trial's ``shortest_path``."""
-    import pandas as pd
-
-    m, t, e = len(results.methods), results.trials, results.episodes
-    idx = np.indices((m, t, e)).reshape(3, -1)
-    frame = pd.DataFrame(
-        {
-            "method": pd.Categorical.from_codes(idx[0], categories=list(results.methods)),
-            "trial": idx[1].astype(np.int32),
-            "episode": idx[2].astype(np.int32),
-        }
-    )
-    for name in METRICS:
-        frame[name] = results.trial_curves(name).reshape(-1)
-    frame["shortest_path"] = np.asarray(results.shortest_path, dtype=np.int32)[idx[1]]
-    return frame
-
-
 def summary_frame(results: Results, last: int = 50):
     """Steps per episode by method, averaged over trials (and their experiments): over all
     episodes (the statistic of the paired t-test, SPEC §8), over the last ``last`` episodes,
@@ -167,63 +139,6 @@ def summary_frame(results: Results, last: int = 50):
         },
         index=pd.Index(results.methods, name="method"),
     )
-
-
-def _file_mode() -> int:
-    """The mode a newly created file gets under the current umask (mkstemp makes 0600)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-@contextlib.contextmanager
-def _atomic(path: Path):
-    """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, _file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _write_parquet(results: Results, path: Path) -> None:
-    with _atomic(path) as tmp:
-        results.to_frame().to_parquet(tmp, index=False)
-
-
-def _write_csv(results: Results, path: Path) -> None:
-    with _atomic(path) as tmp:
-        trial_means_frame(results).to_csv(tmp, index=False)
-
-
-def export_results(results: Results, directory, stem: str = "results") -> dict[str, Path]:
-    """Write ``results`` into ``directory``: ``<stem>.parquet`` (the tidy per-episode frame of
-    :meth:`Results.to_frame`) and ``<stem>_trial_means.csv`` (:func:`trial_means_frame`).
-    Each file is written atomically. Returns the paths by kind (``parquet``, ``csv``)."""
-    directory = Path(directory)
-    paths = {
-        "parquet": directory / f"{stem}.parquet",
-        "csv": directory / f"{stem}_trial_means.csv",
-    }
-    _write_parquet(results, paths["parquet"])
-    _write_csv(results, paths["csv"])
-    return paths
-
-
-def _write_results(results: Results, path: Path) -> None:
-    """By suffix: ``.npz`` (:meth:`Results.save`), ``.parquet`` or ``.csv``."""
-    suffix = path.suffix.lower()
-    if suffix == ".npz":
-        results.save(path)
-    elif suffix == ".parquet":
-        _write_parquet(results, path)
-    else:
-        _write_csv(results, path)
 
 
 _RESULT_SUFFIXES = (".npz", ".parquet", ".csv")
@@ -317,7 +232,7 @@ def _save_figure(fig, *paths: Path) -> None:
         for path in paths:
             fmt = path.suffix.lower().lstrip(".")
             metadata = {"Date": None} if fmt in ("svg", "pdf") else None
-            with _atomic(path) as tmp:
+            with atomic_write(path) as tmp:
                 fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight", metadata=metadata)
     finally:
         plt.close(fig)
@@ -389,7 +304,7 @@ def _cmd_reproduce(args) -> int:
             _save_figure(_draw(number, lambda: results), *paths)
             written.extend(paths)
         for path in written:  # every file complete: move them in
-            os.chmod(path, _file_mode())
+            os.chmod(path, new_file_mode())
             os.replace(path, out / path.name)
             final.append(out / path.name)
     finally:
@@ -437,7 +352,7 @@ def _cmd_run(args) -> int:
     )
     results = _protocol(args, config, scale, methods)
     if out is not None:
-        _write_results(results, out)
+        write_results(results, out)
         _say(args, f"wrote {out}")
     print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
     _say(args, f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
