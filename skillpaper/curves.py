@@ -38,6 +38,20 @@ def _shortest_line(ax, results: Results, trial: int | None = None) -> None:
     ax.axhline(float(np.mean(sp)), label=label, **_SHORTEST)
 
 
+def _steps_axes(ax, results: Results, title: str, trial: int | None = None) -> None:
+    """The axes of Figs. 9-10: "Elapsed time step" against "Episode", the BFS shortest path
+    (of ``trial``, or the mean over trials) as a dashed line, the legend upper right."""
+    _shortest_line(ax, results, trial)
+    ax.set(
+        title=title,
+        xlabel="Episode",
+        ylabel="Elapsed time step",
+        xlim=(0, results.episodes - 1),
+        ylim=(0, results.config.max_steps * 1.02),
+    )
+    ax.legend(loc="upper right")
+
+
 def _band_plot(ax, x, curves, color, label, seed=0) -> None:
     """Mean over trials (``curves[trial, episode]``) with its 95% bootstrap band."""
     import warnings
@@ -61,16 +75,11 @@ def figure_9(results: Results, trial: int = 0) -> Figure:
     x = _episodes(results)
     for i, m in enumerate(results.methods):
         ax.plot(x, curves[i], color=METHOD_COLORS[m], linewidth=1.0, label=METHOD_LABELS[m])
-    _shortest_line(ax, results, trial)
-    ax.set(
-        title=f"Fig. 9: elapsed time step per episode, trial {trial} "
-        f"(mean of {results.experiments} experiments)",
-        xlabel="Episode",
-        ylabel="Elapsed time step",
-        xlim=(0, results.episodes - 1),
-        ylim=(0, results.config.max_steps * 1.02),
+    title = (
+        f"Fig. 9: elapsed time step per episode, trial {trial} "
+        f"(mean of {results.experiments} experiments)"
     )
-    ax.legend(loc="upper right")
+    _steps_axes(ax, results, title, trial)
     return fig
 
 
@@ -83,15 +92,8 @@ def figure_10(results: Results, seed: int = 0) -> Figure:
     x = _episodes(results)
     for i, m in enumerate(results.methods):
         _band_plot(ax, x, curves[i], METHOD_COLORS[m], METHOD_LABELS[m], seed)
-    _shortest_line(ax, results)
-    ax.set(
-        title=f"Fig. 10: mean elapsed time step over {results.trials} trials (95% bootstrap band)",
-        xlabel="Episode",
-        ylabel="Elapsed time step",
-        xlim=(0, results.episodes - 1),
-        ylim=(0, results.config.max_steps * 1.02),
-    )
-    ax.legend(loc="upper right")
+    title = f"Fig. 10: mean elapsed time step over {results.trials} trials (95% bootstrap band)"
+    _steps_axes(ax, results, title)
     return fig
 
 
