@@ -33,6 +33,15 @@ import numpy as np
 import pandas as pd
 
 from .paths import PAPER_M, figure_4_relations
+from .stats import (
+    converged,
+    format_p,
+    intrinsic_slopes,
+    intrinsic_windows,
+    paired_t,
+    paired_tests,
+    trial_statistic,
+)
 
 __all__ = [
     "REPRODUCED",
@@ -124,9 +133,7 @@ def _row(claim, source, paper_says, we_find, mark, chapter) -> dict:
 
 
 def _fmt_p(p: float) -> str:
-    if not np.isfinite(p):
-        return "p undefined"
-    return f"p = {p:.1e}" if p < 1e-3 else f"p = {p:.3f}"
+    return format_p(p, undefined="p undefined")
 
 
 # ---------------------------------------------------------------------------------------
@@ -334,8 +341,6 @@ def ordering_rows(results, which: str = "all", alpha: float = ALPHA) -> list[dic
     reproduced if every comparison of the claim holds significantly, partly if at least one
     holds, not reproduced if none does.
     """
-    from .stats import paired_tests
-
     tests = paired_tests(results, which=which)
     label = "mean steps per episode" if which == "all" else f"steps ({which})"
     claims = [
@@ -379,8 +384,6 @@ def convergence_rows(results, alpha: float = ALPHA) -> list[dict]:
     reach within 10 % of the trial's shortest path, SPEC §8); marks as in
     :func:`ordering_rows`, one comparison per row.
     """
-    from .stats import converged, paired_tests
-
     tests = paired_tests(results, which="to_converge")
     reached = converged(results).sum(axis=1)
     n = results.trials
@@ -415,8 +418,6 @@ def significance_rows(
     (p < 0.001)" (Sec. IV-B): paired t-test over trials (SPEC §8) of
     :func:`skillpaper.stats.paired_tests` ``which``. Mark: reproduced if p < ``threshold``,
     partly if p < ``alpha``, else not reproduced."""
-    from .stats import paired_tests
-
     tests = paired_tests(results, which=which)
     rows = []
     for _, r in tests.iterrows():
@@ -497,8 +498,6 @@ def _paired_p(x: np.ndarray, y: np.ndarray) -> float:
     """Two-sided paired t-test p of ``x[trial]`` vs ``y[trial]`` with NaN pairs dropped
     (:func:`skillpaper.stats.paired_t`: NaN if fewer than two pairs; 0 if every difference
     is the same, 1 if it is 0)."""
-    from .stats import paired_t
-
     ok = np.isfinite(x) & np.isfinite(y)
     return paired_t(x[ok], y[ok])[1]
 
@@ -521,8 +520,6 @@ def intrinsic_trend(results) -> dict:
         of its rise from its first to its last point (NaN if it does not rise);
         paper_onset: 200 scaled to the run's episodes; episodes: E.
     """
-    from .stats import intrinsic_slopes, intrinsic_windows
-
     early, late, w = intrinsic_windows(results)
     s0, s1, boundary = intrinsic_slopes(results)
     curves = results.trial_curves("intrinsic")[results.index("proposed")]
@@ -650,8 +647,6 @@ def p_value_variants(results) -> pd.DataFrame:
         methods share every experiment's seeds, SPEC §8).
     """
     from scipy import stats as sps
-
-    from .stats import paired_tests, trial_statistic
 
     base = paired_tests(results, "all")
     per_experiment = results.steps.astype(np.float64).mean(axis=-1)  # [method, trial, exp]

@@ -41,6 +41,7 @@ __all__ = [
     "intrinsic_windows",
     "intrinsic_slopes",
     "plateau_episode",
+    "format_p",
     "claim_checks",
 ]
 
@@ -387,9 +388,11 @@ def intrinsic_slopes(results: Results, split: float = 2 / 3) -> tuple[np.ndarray
 
 
 # --- claims of Sec. IV-B -----------------------------------------------------------------
-def _fmt_p(p: float) -> str:
+def format_p(p: float, undefined: str = "p = n/a") -> str:
+    """A p-value as the book prints it: ``"p = 1.2e-05"`` below 0.001 (the paper's level,
+    Sec. IV-B), else ``"p = 0.123"``; ``undefined`` when p is not finite."""
     if not np.isfinite(p):
-        return "p = n/a"
+        return undefined
     return f"p = {p:.1e}" if p < 1e-3 else f"p = {p:.3f}"
 
 
@@ -443,7 +446,7 @@ def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
         add(
             f"{lab[r.a]} vs {lab[r.b]}: p < 0.001",
             "paired t-test, significant difference between every two methods (p < 0.001)",
-            f"t({r.df}) = {r.t:.2f}, {_fmt_p(r.p)}, mean difference {r.mean_diff:.1f} steps "
+            f"t({r.df}) = {r.t:.2f}, {format_p(r.p)}, mean difference {r.mean_diff:.1f} steps "
             f"[95% CI {r.ci_low:.1f}, {r.ci_high:.1f}], d_z = {r.dz:.2f}",
             bool(r.p < 1e-3), "Fig. 10",
         )  # fmt: skip
@@ -458,7 +461,7 @@ def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
         add(
             "intrinsic reward per skill execution rises with learning", paper_rise,
             f"mean r_int {np.nanmean(early):.3f} in episodes 0-{w - 1}, {np.nanmean(late):.3f} "
-            f"in {e - w}-{e - 1}; t({d['df']}) = {d['t']:.2f}, {_fmt_p(d['p'])}",
+            f"in {e - w}-{e - 1}; t({d['df']}) = {d['t']:.2f}, {format_p(d['p'])}",
             bool(np.nanmean(late) > np.nanmean(early) and d["p"] < 0.05), "Fig. 11",
         )  # fmt: skip
         s0, s1, b = intrinsic_slopes(results)
@@ -468,7 +471,7 @@ def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
             "intrinsic reward stagnates from around episode 200", paper_stag,
             f"slope per 100 episodes {100 * np.nanmean(s0):.3f} over 0-{b - 1}, "
             f"{100 * np.nanmean(s1):.3f} over {b}-{e - 1}; t({d['df']}) = {d['t']:.2f}, "
-            f"{_fmt_p(d['p'])}; the mean curve reaches 90% of its rise at episode {onset}",
+            f"{format_p(d['p'])}; the mean curve reaches 90% of its rise at episode {onset}",
             bool(np.nanmean(s1) < np.nanmean(s0) and d["p"] < 0.05), "Fig. 11",
         )  # fmt: skip
     else:
@@ -495,7 +498,7 @@ def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
         add(
             "proposed converges faster than Q-learning and options", paper_conv,
             "episodes to come within 10% of the shortest path: " + ", ".join(parts)
-            + f"; vs Q-learning {_fmt_p(pq.p)}, vs options {_fmt_p(po.p)}",
+            + f"; vs Q-learning {format_p(pq.p)}, vs options {format_p(po.p)}",
             holds, "Fig. 10",
         )  # fmt: skip
     else:
