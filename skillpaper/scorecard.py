@@ -680,7 +680,7 @@ def singular_skills(config, trials: int, seed: int = 0) -> tuple[int, int]:
     for t in range(trials):
         for sk in prepare_trial(config, seed, t).skills:
             _, xi = sk.room.walk(sk.actions, metric=config.odometer_metric)
-            k = half_split(len(xi))
+            k = half_split(len(xi), config.feature_split)  # as the skill's M (SPEC §3)
             if k < 1:
                 continue
             a, b = xi[:k], xi[k:]
