@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .protocol import Results
+from .protocol import Results, new_file_mode
 
 __all__ = [
     "METRICS",
@@ -56,13 +56,6 @@ def trial_means_frame(results: Results):
         frame[name] = results.trial_curves(name).reshape(-1)
     frame["shortest_path"] = np.asarray(results.shortest_path, dtype=np.int32)[idx[1]]
     return frame
-
-
-def new_file_mode() -> int:
-    """The mode a newly created file gets under the current umask (mkstemp makes 0600)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
 
 
 @contextlib.contextmanager

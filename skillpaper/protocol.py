@@ -317,7 +317,7 @@ class Results:
         try:
             with os.fdopen(fd, "wb") as fh:
                 np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
-            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it 0600; give it the usual mode
+            os.chmod(tmp, new_file_mode())  # mkstemp makes it 0600; give it the usual mode
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -376,6 +376,11 @@ def _read_umask() -> int:
 #: The process umask, read once at import (os.umask can only be read by setting it, which
 #: would race with threads creating files).
 _UMASK = _read_umask()
+
+
+def new_file_mode() -> int:
+    """The mode a newly created file gets under the process umask (mkstemp makes 0600)."""
+    return 0o666 & ~_UMASK
 
 
 def _check_count(name: str, value) -> int:
