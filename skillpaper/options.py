@@ -157,12 +157,13 @@ def _options_experiment(
     returns,
     collisions,
     option_steps,
+    visits,
 ):
     """One experiment of the options learner; per-episode results into the output arrays.
 
     ``opt_action[s, k]`` is the action of option k of the area of s (the transpose of
     :attr:`Options.action`, for locality); ``option_steps[e]``: primitive steps taken inside
-    options."""
+    options; ``visits[s, a]`` accumulates the primitive actions taken in each state."""
     n_pol = opt_action.shape[1]
     Q = np.zeros((blocked.size, 4 + n_pol))
     buf = np.empty(4 + n_pol)
@@ -195,6 +196,7 @@ def _options_experiment(
                 a = opt_action[s, current - 4]
             if current >= 0:
                 in_opt += 1
+            visits[s, a] += 1
             s2, collided = _move(blocked, s, a, width)
             r = _reward(collided, s2 == goal, rewards)
             n_av2 = _n_available(s2, local_goal, n_pol, termination)

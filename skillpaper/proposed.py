@@ -138,11 +138,13 @@ def _proposed_experiment(
     collisions,
     rint_mean,
     executions,
+    visits,
 ):
     """One experiment of Algorithm 1; per-episode results into the output arrays.
 
     ``skill_actions[k, :skill_len[k]]`` is A_Lambda of skill k, ``skill_M[k]`` its M_Lambda.
-    ``rint_mean[e]`` is NaN in an episode without a skill update."""
+    ``rint_mean[e]`` is NaN in an episode without a skill update; ``visits[s, a]``
+    accumulates the actions taken in each state."""
     n_skills = skill_len.shape[0]
     Q = np.zeros((blocked.size, 4))  # initially Q = 0 (Sec. IV-A)
     QL = np.full((blocked.size, n_skills), qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
@@ -172,6 +174,7 @@ def _proposed_experiment(
             a_lam = skill_actions[lam, k]
             qb[0, a_lam] = qb[0, a_lam] + beta * gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
             a = _softmax_sample(qb, 0, 4, tau, rng_action.random(), buf)
+            visits[s, a] += 1
             # --- act; get sensor data and calculate xi; observe r_ext and s' ---
             s2, collided = _move(blocked, s, a, width)
             done = s2 == goal

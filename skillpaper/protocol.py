@@ -138,7 +138,9 @@ def run_experiment(
     Returns per-episode arrays ``steps``, ``returns``, ``collisions``, ``intrinsic`` (mean
     r_int per skill execution; NaN where there is none or for other methods) and
     ``executions`` (skill executions for ``"proposed"``, steps inside options for
-    ``"options"``, 0 for ``"q_learning"``), plus the learned ``Q``.
+    ``"options"``, 0 for ``"q_learning"``), ``visits`` (int64 ``[state, action]``: how often
+    each primitive action was taken in each state over the experiment), plus the learned
+    ``Q``.
     """
     _check_method(method)
     seed = _check_seed(seed)
@@ -152,6 +154,7 @@ def run_experiment(
         "collisions": np.zeros(n, dtype=np.int32),
         "intrinsic": np.full(n, np.nan, dtype=np.float64),
         "executions": np.zeros(n, dtype=np.int32),
+        "visits": np.zeros((room.blocked.size, 4), dtype=np.int64),
     }
     rewards = reward_params(c.step_reward, c.collision_reward, c.goal_reward, c.reward_rule)
     rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
@@ -160,7 +163,7 @@ def run_experiment(
     if method == "q_learning":
         out["Q"] = _q_learning_experiment(
             *common, n, c.max_steps, *sched, rng_action,
-            out["steps"], out["returns"], out["collisions"],
+            out["steps"], out["returns"], out["collisions"], out["visits"],
         )  # fmt: skip
     elif method == "options":
         opts = trial.options
@@ -169,7 +172,7 @@ def run_experiment(
         out["Q"] = _options_experiment(
             *common, n, c.max_steps, *sched, opts.by_state, opts.area, opts.local_goal,
             opts.termination, rng_action, out["steps"], out["returns"], out["collisions"],
-            out["executions"],
+            out["executions"], out["visits"],
         )  # fmt: skip
     else:
         if not trial.skills:
@@ -191,7 +194,7 @@ def run_experiment(
             PARTIAL_CODES[c.cut_short_intrinsic],
             actions, lengths, skill_M, rng_action, rng_skill,
             out["steps"], out["returns"], out["collisions"], out["intrinsic"],
-            out["executions"],
+            out["executions"], out["visits"],
         )  # fmt: skip
     return out
 

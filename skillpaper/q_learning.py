@@ -36,15 +36,18 @@ def _q_update(Q, s, a, r, s2, alpha, gamma):
 
 @njit(cache=True, nogil=True)
 def _q_learning_episode(
-    Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf
+    Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf, visits
 ):
-    """One episode of Q-learning; returns (steps, extrinsic return, collisions)."""
+    """One episode of Q-learning; returns (steps, extrinsic return, collisions).
+
+    ``visits[s, a]`` counts the actions taken in each state."""
     s = start
     ret = 0.0
     collisions = 0
     t = 0
     while t < max_steps:
         a = _softmax_sample(Q, s, 4, tau, rng.random(), buf)
+        visits[s, a] += 1
         s2, collided = _move(blocked, s, a, width)
         r = _reward(collided, s2 == goal, rewards)
         _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)
@@ -75,15 +78,18 @@ def _q_learning_experiment(
     steps,
     returns,
     collisions,
+    visits,
 ):
-    """One experiment: ``episodes`` episodes from Q = 0, results into the per-episode arrays."""
+    """One experiment: ``episodes`` episodes from Q = 0, results into the per-episode arrays;
+    ``visits[s, a]`` (int64, n_states x 4) accumulates the actions taken in each state."""
     Q = np.zeros((blocked.size, 4))
     buf = np.empty(4)
     for e in range(episodes):
         tau = _temperature(e, tau0, tau_decay, tau_origin)
         n, ret, coll = _q_learning_episode(
-            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf
-        )
+            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf,
+            visits,
+        )  # fmt: skip
         steps[e] = n
         returns[e] = ret
         collisions[e] = coll

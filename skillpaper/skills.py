@@ -107,12 +107,14 @@ def _acquire_in_room(
     Returns (episodes used, rollout length, accepted, greedy policy)."""
     Q = np.zeros((blocked.size, 4))
     buf = np.empty(4)
+    visits = np.zeros((blocked.size, 4), dtype=np.int64)
     policy = np.zeros(blocked.size, dtype=np.int64)
     for e in range(budget):
         tau = _temperature(e, tau0, tau_decay, tau_origin)
         _q_learning_episode(
-            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf
-        )
+            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf,
+            visits,
+        )  # fmt: skip
         policy = _greedy_policy(Q, blocked, rng)
         n, ok = _greedy_rollout(policy, blocked, width, start, goal, blocked.size, actions)
         if ok and (target_len <= 0 or n == target_len):

@@ -142,6 +142,7 @@ def run_proposed(
         "collisions": np.zeros(episodes, np.int32),
         "intrinsic": np.full(episodes, np.nan),
         "executions": np.zeros(episodes, np.int32),
+        "visits": np.zeros((room.blocked.size, 4), np.int64),
     }
     out["Q"], out["QL"] = _proposed_experiment(
         room.blocked, room.width, room.start_state, room.goal_state, REWARDS, room.range_sum,
@@ -149,6 +150,7 @@ def run_proposed(
         True, True, 0, 0, PINV, 1e-3, 1e-10, 0, 0, 0, actions, lengths,
         np.asarray(skill_M, dtype=np.float64), rng_action, rng_skill,
         out["steps"], out["returns"], out["collisions"], out["intrinsic"], out["executions"],
+        out["visits"],
     )  # fmt: skip
     return out
 
@@ -246,11 +248,12 @@ def run_options(room, opt_action, area, local_goal, termination, rng, *, episode
         "returns": np.zeros(episodes),
         "collisions": np.zeros(episodes, np.int32),
         "option_steps": np.zeros(episodes, np.int32),
+        "visits": np.zeros((room.blocked.size, 4), np.int64),
     }
     out["Q"] = _options_experiment(
         room.blocked, room.width, room.start_state, room.goal_state, REWARDS, episodes,
         max_steps, alpha, gamma, tau0, 200.0, 0, opt_action, area, local_goal, termination,
-        rng, out["steps"], out["returns"], out["collisions"], out["option_steps"],
+        rng, out["steps"], out["returns"], out["collisions"], out["option_steps"], out["visits"],
     )  # fmt: skip
     return out
 

@@ -256,3 +256,24 @@ def test_trial_and_experiment_indices_are_checked():
         run_experiment("q_learning", SMALL, trial, 0, 1.5)
     with pytest.raises(ValueError, match=r"method 'sarsa' is not one of"):
         run_experiment("sarsa", SMALL, trial, 0, 0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_visit_counts_add_up_to_the_steps(method):
+    """visits[s, a] counts every action taken: its total is the experiment's steps, walls and
+    obstacles are never left from, and the start is left in every episode."""
+    trial = prepare_trial(SMALL, 0, 0)
+    out = run_experiment(method, SMALL, trial, 0, 0)
+    visits = out["visits"]
+    assert visits.shape == (trial.room.blocked.size, 4)
+    assert visits.sum() == out["steps"].sum()
+    assert not visits[trial.room.blocked == 1].any()
+    assert visits[trial.room.start_state].sum() >= SMALL.episodes
+    assert visits[trial.room.goal_state].sum() == 0  # episodes end on arrival
+
+
+def test_visit_counts_of_beta_zero_equal_q_learning():
+    trial = prepare_trial(SMALL, 0, 0)
+    q = run_experiment("q_learning", SMALL, trial, 0, 1)
+    p = run_experiment("proposed", SMALL.replace(beta=0.0), trial, 0, 1)
+    np.testing.assert_array_equal(q["visits"], p["visits"])
