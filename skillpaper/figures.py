@@ -8,6 +8,9 @@ One function per figure of the paper, each returning a :class:`matplotlib.figure
 - :func:`figure_6`: a test room (Sec. IV-A): start circle, goal star, obstacles.
 - :func:`figure_7`: an acquisition room and its acquired skill's path (Sec. IV-A).
 - :func:`figure_8`: the nine areas of the test room and the option policies (Sec. IV-A).
+- :func:`plot_visit_maps`: how often each cell of a test room was acted in, one map per
+  learner (Sec. III, IV-B "the agent explores in accordance with skills"; not a figure of
+  the paper).
 
 Building blocks: :func:`plot_room` (a room, optionally with paths), :func:`plot_policy`
 (a policy as an arrow field), :func:`plot_sensors` and :func:`sensor_table` (the readings
@@ -47,6 +50,7 @@ __all__ = [
     "figure_8",
     "action_string",
     "shortest_path_cells",
+    "plot_visit_maps",
 ]
 
 #: Obstacles are "depicted as green box" (Sec. II).
@@ -588,3 +592,68 @@ def _option_layer(ax, room, trial, k, area, size, width=0.012):
 def action_string(actions) -> str:
     """Arrows for an action sequence (UP=0 ↑, RIGHT=1 →, DOWN=2 ↓, LEFT=3 ←)."""
     return "".join(_ARROWS[int(a)] for a in actions)
+
+
+# ---------------------------------------------------------------------------------------
+# Where the learners explore (Sec. III, IV-B; not a figure of the paper)
+# ---------------------------------------------------------------------------------------
+def plot_visit_maps(
+    room: Room,
+    counts,
+    labels,
+    *,
+    title: str = "Actions taken in each cell",
+    band: int | None = None,
+    colorbar_label: str = "actions taken in the cell",
+):
+    """One map of ``room`` per learner, each cell coloured by how often an action was taken
+    in it (log colour scale shared by the panels; cells never acted in are white), with the
+    obstacles, walls, start and goal of :func:`plot_room` drawn on top (x right, y up, as
+    Fig. 6).
+
+    Parameters
+        room: the test room.
+        counts: ``[panel, state]`` or ``[panel, state, action]`` (summed over actions),
+            e.g. :func:`skillpaper.exploration.visit_counts` of one trial divided by its
+            experiments.
+        labels: one panel title per row of ``counts``.
+        band: if given, dashed lines bound the cells with ``|x - y| <= band`` (the band
+            around the start-goal diagonal of
+            :func:`skillpaper.exploration.diagonal_band`).
+
+    Returns
+        the Figure.
+    """
+    from matplotlib import colormaps
+    from matplotlib.colors import LogNorm
+
+    counts = np.asarray(counts, dtype=float)
+    if counts.ndim == 3:
+        counts = counts.sum(axis=2)
+    labels = list(labels)
+    if counts.ndim != 2 or counts.shape[0] != len(labels):
+        raise ValueError(f"counts of shape {counts.shape} need one row per label ({len(labels)})")
+    positive = counts[counts > 0]
+    if positive.size == 0:
+        raise ValueError("counts has no positive entry to draw")
+    norm = LogNorm(vmin=positive.min(), vmax=positive.max())
+    cmap = colormaps["magma"].with_extremes(bad="white")  # no green: obstacles stay visible
+    n, w = room.size, room.width
+    fig = Figure(figsize=(4.4 * len(labels) + 1.2, 5.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(labels)))
+    for k, (ax, label) in enumerate(zip(axes, labels, strict=True)):
+        grid = np.ma.masked_less_equal(counts[k].reshape(w, w), 0)  # [y, x]
+        image = ax.imshow(
+            grid, origin="lower", extent=(-0.5, w - 0.5, -0.5, w - 0.5), cmap=cmap,
+            norm=norm, interpolation="nearest", zorder=0,
+        )  # fmt: skip
+        plot_room(room, ax, title=label, legend="below" if k == 0 else False)
+        if band is not None:
+            for sign in (-1, 1):
+                x = np.array([0.5, n + 0.5])
+                ax.plot(x, x + sign * (band + 0.5), color="w", ls="--", lw=1.0)
+                ax.plot(x, x + sign * (band + 0.5), color="k", ls=":", lw=1.0)
+            ax.set(xlim=(-0.5, n + 1.5), ylim=(-0.5, n + 1.5))
+    fig.colorbar(image, ax=list(axes), label=colorbar_label, shrink=0.8)
+    fig.suptitle(title)
+    return fig

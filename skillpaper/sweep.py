@@ -41,7 +41,7 @@ import sys
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -495,58 +495,48 @@ def visited_fraction(
     """How much of the state-action space a learner has tried after e episodes (the "active
     reduction of search space" of Sec. III and IV-B).
 
-    The kernels record no visit counts, so visits are read off the learned action values: a
-    pair (s, a) has been tried iff ``Q[s, a] != 0`` (Q starts at 0 and every step earns a
-    non-zero extrinsic reward under both reward rules, so the first update of a pair makes it
-    non-zero; an exact return to 0 is possible in principle and would undercount). Only the
-    four primitive actions are counted (the options learner's option columns and the skill
-    values are left out). The values after e episodes come from rerunning the experiment
-    with ``episodes = e``: the learning streams are consumed episode by episode, so that run
-    is the first e episodes of the full one (checked on the steps).
+    Read off the kernels' counts of the primitive actions taken in each state
+    (:func:`skillpaper.exploration.experiment_visits`; for the options learner the primitive
+    executed, whether chosen directly or by an option): a pair (s, a) has been tried iff
+    action a was taken in s at least once. The counts after e episodes are those of a run
+    with ``episodes = e``, which is the first e episodes of the full run (the learning
+    streams are consumed episode by episode; checked: the counts never decrease from one
+    checkpoint to the next).
 
     Returns a DataFrame, one row per (method, trial, experiment, checkpoint): ``episodes``
-    (the checkpoint), ``cells`` (fraction of the free non-goal cells with any tried action)
-    and ``pairs`` (fraction of their state-action pairs tried).
+    (the checkpoint), ``cells`` (fraction of the free non-goal cells in which any action
+    was taken) and ``pairs`` (fraction of their state-action pairs tried), as
+    :func:`skillpaper.exploration.tried_fractions`.
     """
-    import os
-    from concurrent.futures import ThreadPoolExecutor
-
     import pandas as pd
 
-    from .protocol import prepare_trial, run_experiment
+    from .exploration import _prepare, _run_visits, _setup, free_cells
 
-    base = PaperConfig() if config is None else config
     checkpoints = sorted({int(c) for c in checkpoints})
     if not checkpoints or checkpoints[0] < 1:
         raise ValueError(f"checkpoints={checkpoints} must be episode counts >= 1")
-    methods = tuple(methods)
-    with_skills = any(m != "q_learning" for m in methods)
-    workers = workers or os.cpu_count() or 1
-
-    def one(args):
-        method, tr, x = args
-        free = tr.room.blocked == 0
-        free[tr.room.goal_state] = False
-        rows, full = [], None
-        for e in reversed(checkpoints):  # the longest run first, for the prefix check
-            out = run_experiment(method, base.replace(episodes=e), tr, seed, x)
-            if full is None:
-                full = out["steps"]
-            elif not np.array_equal(out["steps"], full[:e]):
-                raise RuntimeError("a shorter run is not a prefix of the longer one")
-            tried = out["Q"][:, :4] != 0
-            rows.append(
-                (method, tr.index, x, e, tried[free].any(axis=1).mean(), tried[free].mean())
-            )
-        return rows[::-1]
-
+    base, methods, workers = _setup(config, methods, trials, experiments, seed, workers, None)
+    rows, before = [], None
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        prepared = list(
-            pool.map(lambda t: prepare_trial(base, seed, t, with_skills), range(trials))
-        )
-        tasks = [(m, tr, x) for tr in prepared for x in range(experiments) for m in methods]
-        rows = [row for chunk in pool.map(one, tasks) for row in chunk]
+        prepared = _prepare(base, methods, trials, seed, pool)
+        free = np.stack([free_cells(tr.room) for tr in prepared])  # [trial, state]
+        n_free = free.sum(axis=1)
+        for e in checkpoints:
+            visits = _run_visits(
+                base.replace(episodes=e), methods, prepared, experiments, seed, pool
+            )
+            if before is not None and (visits < before).any():
+                raise RuntimeError("a shorter run is not a prefix of the longer one")
+            before = visits
+            tried = visits > 0  # [method, trial, experiment, state, action]
+            cells = (tried.any(axis=4) & free[None, :, None]).sum(axis=3) / n_free[None, :, None]
+            pairs = (tried & free[None, :, None, :, None]).sum(axis=(3, 4)) / (
+                4 * n_free[None, :, None]
+            )
+            for (mi, t, x), c in np.ndenumerate(cells):
+                rows.append((methods[mi], t, x, e, float(c), float(pairs[mi, t, x])))
     columns = ["method", "trial", "experiment", "episodes", "cells", "pairs"]
     frame = pd.DataFrame(rows, columns=columns)
     frame["method"] = pd.Categorical(frame["method"], categories=list(methods))
-    return frame
+    frame = frame.sort_values(["trial", "experiment", "method", "episodes"], kind="stable")
+    return frame.reset_index(drop=True)
