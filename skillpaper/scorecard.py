@@ -480,7 +480,7 @@ def search_rows(visited: pd.DataFrame, alpha: float = ALPHA) -> list[dict]:
             "exhaustive exploration; options do not bias it",
             f"state-action pairs tried after {e} episodes: " + "; ".join(c[2] for c in checks),
             _grade(checks),
-            "ablation_beta",
+            "main_results",
         )
     ]
 

@@ -55,3 +55,10 @@ def test_says_how_to_rerun(path):
     nb = json.loads(path.read_text())
     text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
     assert "SKILLPAPER_SCALE=smoke" in text, f"{path.name} does not say how to rerun it"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_valid_nbformat(path):
+    import nbformat
+
+    nbformat.validate(nbformat.reads(path.read_text(), as_version=nbformat.NO_CONVERT))
