@@ -21,6 +21,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +86,18 @@ class Trial:
     skills: tuple[Skill, ...] = ()
     option_sources: tuple[Skill, ...] = ()
     options: Options | None = None
+
+    @cached_property
+    def skill_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The skills in kernel form, built once: ``actions[k, :lengths[k]]`` is A_Lambda of
+        skill k (int64, zero-padded), ``lengths[k]`` its T_Lambda, ``M[k]`` its M_Lambda."""
+        tmax = max(sk.length for sk in self.skills)
+        actions = np.zeros((len(self.skills), tmax), dtype=np.int64)
+        for i, sk in enumerate(self.skills):
+            actions[i, : sk.length] = sk.actions
+        lengths = np.array([sk.length for sk in self.skills], dtype=np.int64)
+        M = np.array([sk.M for sk in self.skills], dtype=np.float64)
+        return actions, lengths, M
 
     @property
     def shortest_path(self) -> int:
@@ -177,13 +190,7 @@ def run_experiment(
     else:
         if not trial.skills:
             raise ValueError("the proposed method needs skills: n_skills must be >= 1")
-        k = len(trial.skills)
-        tmax = max(sk.length for sk in trial.skills)
-        actions = np.zeros((k, tmax), dtype=np.int64)
-        for i, sk in enumerate(trial.skills):
-            actions[i, : sk.length] = sk.actions
-        lengths = np.array([sk.length for sk in trial.skills], dtype=np.int64)
-        skill_M = np.array([sk.M for sk in trial.skills], dtype=np.float64)
+        actions, lengths, skill_M = trial.skill_table
         rng_skill = stream(seed, trial.index, _LEARNING, experiment, _SKILL_STREAM)
         out["Q"], out["Q_skill"] = _proposed_experiment(
             *common, room.range_sum, n, c.max_steps, *sched, c.beta, c.rho, c.r_p,
