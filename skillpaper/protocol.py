@@ -18,6 +18,7 @@ import json
 import os
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -275,12 +276,10 @@ class Results:
         ``[method, trial, episode]`` (NaN-aware for ``intrinsic``)."""
         arr = self.metric(name).astype(np.float64)
         if name == "intrinsic":
-            with np.errstate(all="ignore"):
-                import warnings
-
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    return np.nanmean(arr, axis=2)
+            # an (episode, trial) where no experiment executed a skill stays NaN
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # mean of an all-NaN slice
+                return np.nanmean(arr, axis=2)
         return arr.mean(axis=2)
 
     # --- tidy form --------------------------------------------------------------------
