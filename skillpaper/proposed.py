@@ -17,14 +17,17 @@ a_L(t_L) is biased, for this selection only,
 
 and the action is drawn by soft-max over the four biased values.
 
-Interpretations (SPEC §6 [choice]):
-- A skill runs its T_L steps whatever actions are actually chosen; xi is recorded along the
-  actual trajectory (T_L + 1 readings, the first at s_L); the next skill is chosen by soft-max
-  over Q_L(s', .) right after.
-- A cut-short execution (destination or step limit after k < T_L steps) is updated with k in
-  place of T_L (gamma^k, R_L over k steps); r_int comes from the partial sequence when each
-  half has at least one reading (k >= 2), else it is 0. An execution with k = 0 (a skill just
-  chosen when the step limit hits) is not updated.
+Interpretations (SPEC §6 [choice]; defaults first, alternatives as config fields):
+- A skill runs its T_L steps whatever actions are actually chosen (``skill_execution=
+  "fixed_length"``; ``"until_deviation"`` ends it after the first step whose chosen action is
+  not a_L(t_L)); xi is recorded along the actual trajectory (T_L + 1 readings, the first at
+  s_L); the next skill is chosen by soft-max over Q_L(s', .) right after.
+- A cut-short execution (destination, step limit or deviation after k < T_L steps) is
+  updated with k in place of T_L (gamma^k, R_L over k steps); its r_int comes from the
+  partial sequence when each half has at least one reading (``cut_short_intrinsic=
+  "partial"``), else, or always with ``"zero"``, it is 0. An execution with k = 0 (a skill
+  just chosen when the step limit hits) is not updated.
+- The half point splits the k + 1 readings by ``feature_split`` (SPEC §3).
 - Actions and skills are drawn from two separate random streams, so with beta = 0 this
   learner is Q-learning bit for bit.
 - Fig. 11's statistic: the mean r_int over the skill executions updated in an episode.
