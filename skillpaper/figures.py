@@ -161,6 +161,7 @@ def plot_room(
             handles.append(line)
     if show_start:
         sx, sy = room.start
+        ax.plot(sx, sy, "o", ms=11, mfc="none", mec="w", mew=4)  # halo: visible on dark cells
         ax.plot(sx, sy, "o", ms=11, mfc="none", mec="k", mew=2)
         handles.append(
             Line2D([], [], marker="o", ls="", ms=9, mfc="none", mec="k", mew=2, label="start")
