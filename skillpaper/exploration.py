@@ -25,7 +25,6 @@ counts after e episodes are those of a run with ``episodes = e``.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 
@@ -33,7 +32,7 @@ import numpy as np
 
 from .config import PaperConfig
 from .environment import Room
-from .protocol import METHODS, Trial, prepare_trial, run_experiment
+from .protocol import METHODS, Trial, check_run, prepare_trial, prepare_trials, run_experiment
 
 __all__ = [
     "DIAGONAL_BAND",
@@ -56,26 +55,18 @@ DIAGONAL_BAND = 2
 
 
 def _setup(config, methods, trials, experiments, seed, workers, episodes):
-    config = PaperConfig() if config is None else config
-    if not isinstance(config, PaperConfig):
-        raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
+    """The checks of :func:`skillpaper.protocol.run_protocol`; ``episodes`` overrides
+    ``config.episodes``."""
+    config, methods, _, _, _, workers = check_run(
+        config, methods, trials, experiments, seed, workers
+    )
     if episodes is not None:
         config = config.replace(episodes=episodes)
-    methods = tuple(methods)
-    if not methods or any(m not in METHODS for m in methods) or len(set(methods)) < len(methods):
-        raise ValueError(f"methods {methods} must name distinct methods of {METHODS}")
-    for name, value in (("trials", trials), ("experiments", experiments)):
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-            raise ValueError(f"{name}={value!r} must be an integer >= 1")
-    workers = (os.cpu_count() or 1) if workers is None else workers
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise ValueError(f"workers={workers!r} must be an integer >= 1")
-    return config, methods, int(workers)
+    return config, methods, workers
 
 
 def _prepare(config, methods, trials, seed, pool) -> list[Trial]:
-    with_skills = any(m != "q_learning" for m in methods)
-    return list(pool.map(lambda t: prepare_trial(config, seed, t, with_skills), range(trials)))
+    return list(prepare_trials(config, methods, trials, seed, pool))
 
 
 def _run_visits(config, methods, prepared, experiments, seed, pool) -> np.ndarray:

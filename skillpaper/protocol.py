@@ -141,7 +141,7 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
 
 def _check_method(method: str) -> None:
     if method not in METHODS:
-        raise ValueError(f"method {method!r} is not one of {METHODS}")
+        raise ValueError(f"method {method!r} is not one of the methods {METHODS}")
 
 
 def run_experiment(
@@ -398,6 +398,41 @@ def _check_count(name: str, value) -> int:
     return int(value)
 
 
+def check_run(config, methods, trials, experiments, seed, workers):
+    """Validate the arguments of a protocol run (see :func:`run_protocol`); returns them
+    normalised: ``(config, methods, trials, experiments, seed, workers)``."""
+    config = PaperConfig() if config is None else config
+    if not isinstance(config, PaperConfig):
+        raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
+    methods = tuple(methods)
+    if not methods:
+        raise ValueError(f"methods must name at least one of {METHODS}")
+    for m in methods:
+        _check_method(m)
+    if len(set(methods)) != len(methods):
+        raise ValueError(f"methods {methods} repeat a method")
+    if "proposed" in methods and config.n_skills == 0:
+        raise ValueError("the proposed method needs skills: n_skills must be >= 1")
+    trials = _check_count("trials", trials)
+    experiments = _check_count("experiments", experiments)
+    seed = _check_seed(seed)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    workers = _check_count("workers", workers)
+    return config, methods, trials, experiments, seed, workers
+
+
+def _needs_skills(methods) -> bool:
+    return any(m != "q_learning" for m in methods)
+
+
+def prepare_trials(config, methods, trials, seed, pool):
+    """Trials ``0..trials-1`` drawn on ``pool`` (skills and options only if ``methods``
+    need them), yielded in order."""
+    with_skills = _needs_skills(methods)
+    return pool.map(lambda t: prepare_trial(config, seed, t, with_skills), range(trials))
+
+
 def run_protocol(
     config: PaperConfig | None = None,
     methods: Sequence[str] = METHODS,
@@ -420,25 +455,9 @@ def run_protocol(
     Returns
         :class:`Results` with arrays ``[method, trial, experiment, episode]``.
     """
-    config = PaperConfig() if config is None else config
-    if not isinstance(config, PaperConfig):
-        raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
-    methods = tuple(methods)
-    if not methods:
-        raise ValueError(f"methods must name at least one of {METHODS}")
-    for m in methods:
-        _check_method(m)
-    if len(set(methods)) != len(methods):
-        raise ValueError(f"methods {methods} repeat a method")
-    if "proposed" in methods and config.n_skills == 0:
-        raise ValueError("the proposed method needs skills: n_skills must be >= 1")
-    trials = _check_count("trials", trials)
-    experiments = _check_count("experiments", experiments)
-    seed = _check_seed(seed)
-    if workers is None:
-        workers = os.cpu_count() or 1
-    workers = _check_count("workers", workers)
-    with_skills = any(m != "q_learning" for m in methods)
+    config, methods, trials, experiments, seed, workers = check_run(
+        config, methods, trials, experiments, seed, workers
+    )
 
     shape = (len(methods), trials, experiments, config.episodes)
     arrays = {name: np.zeros(shape, dtype=_DTYPES[name]) for name in _METRICS}
@@ -460,9 +479,7 @@ def run_protocol(
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             prepared = []
-            for tr in pool.map(
-                lambda t: prepare_trial(config, seed, t, with_skills), range(trials)
-            ):
+            for tr in prepare_trials(config, methods, trials, seed, pool):
                 prepared.append(tr)
                 done += 1
                 report(done)
@@ -473,7 +490,7 @@ def run_protocol(
         if bar is not None:
             bar.close()
 
-    n_sk = config.n_skills if with_skills else 0
+    n_sk = config.n_skills if _needs_skills(methods) else 0
     skill_lengths = np.zeros((trials, n_sk), dtype=np.int32)
     skill_M = np.zeros((trials, n_sk), dtype=np.float64)
     for t, tr in enumerate(prepared):
