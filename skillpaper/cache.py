@@ -26,7 +26,7 @@ from .config import PaperConfig
 from .protocol import METHODS, Results, run_protocol
 from .scale import Scale, current_scale
 
-__all__ = ["cache_dir", "cache_key", "cached_protocol"]
+__all__ = ["cache_dir", "cache_key", "cached_protocol", "load_matching"]
 
 
 def cache_dir() -> Path:
@@ -90,6 +90,24 @@ def _matches(res: Results, req: dict) -> bool:
     )
 
 
+def load_matching(path: Path, request: dict) -> Results | None:
+    """The run stored at ``path`` if it matches ``request`` (see :func:`cache_key`), else
+    None: a missing file silently, a corrupt, foreign or stale one with a warning. Never
+    reuses a file that does not match."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        res = Results.load(path)
+    except Exception as exc:  # corrupt or foreign file: recompute, never reuse
+        warnings.warn(f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=3)
+        return None
+    if not _matches(res, request):
+        warnings.warn(f"cached run {path.name} does not match its key; recomputing", stacklevel=3)
+        return None
+    return res
+
+
 def cached_protocol(
     config: PaperConfig | None = None,
     methods: Sequence[str] = METHODS,
@@ -116,19 +134,10 @@ def cached_protocol(
     req = _request(config, methods, trials, experiments, seed)
     key = cache_key(config, methods, trials, experiments, seed)
     path = Path(directory or cache_dir()) / f"run-{scale.name}-{key}.npz"
-    if path.exists():
-        try:
-            res = Results.load(path)
-            if _matches(res, req):
-                res.meta["from_cache"] = True
-                return res
-            warnings.warn(
-                f"cached run {path.name} does not match its key; recomputing", stacklevel=2
-            )
-        except Exception as exc:  # corrupt or foreign file: recompute, never reuse
-            warnings.warn(
-                f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=2
-            )
+    res = load_matching(path, req)
+    if res is not None:
+        res.meta["from_cache"] = True
+        return res
     res = run_protocol(
         config,
         methods,

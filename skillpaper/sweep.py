@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import _matches, _request, cache_dir, cache_key
+from .cache import _request, cache_dir, cache_key, load_matching
 from .config import PaperConfig
 from .protocol import METHODS, Results, run_protocol
 from .scale import Scale, current_scale
@@ -321,21 +321,6 @@ def _interactive() -> bool:
     return bool(getattr(stream, "isatty", lambda: False)())
 
 
-def _load(path: Path, req: dict) -> Results | None:
-    """The cached run at ``path`` if it matches ``req`` (as in ``cached_protocol``)."""
-    if not path.exists():
-        return None
-    try:
-        res = Results.load(path)
-    except Exception as exc:  # corrupt or foreign file: recompute, never reuse
-        warnings.warn(f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=3)
-        return None
-    if not _matches(res, req):
-        warnings.warn(f"cached run {path.name} does not match its key; recomputing", stacklevel=3)
-        return None
-    return res
-
-
 def sweep(
     base_config: PaperConfig | None = None,
     grid: Mapping[str, Iterable] | Sequence[Mapping] = ({},),
@@ -402,7 +387,7 @@ def sweep(
         directory / f"run-{scale.name}-{cache_key(c, methods, trials, experiments, seed)}.npz"
         for c in configs
     ]
-    results: list[Results | None] = [_load(p, r) for p, r in zip(paths, reqs, strict=True)]
+    results: list[Results | None] = [load_matching(p, r) for p, r in zip(paths, reqs, strict=True)]
     for res in results:
         if res is not None:
             res.meta["from_cache"] = True  # as cached_protocol marks its hits
