@@ -78,6 +78,7 @@ sphinx:
   local_extensions:
     house_docstrings: book/_ext   # renders the package's plain-text docstrings as valid RST
   config:
+    nb_render_markdown_format: myst   # Markdown outputs may use roles ({ref}, {term})
     numfig: false   # captions name the paper's figure numbers; no book-wide numbering
     autodoc_member_order: bysource
     autosummary_generate: false

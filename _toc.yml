@@ -19,5 +19,7 @@ parts:
     chapters:
       - file: book/compute
       - file: book/data
+      - file: book/interpretations
+      - file: book/glossary
       - file: book/api
       - file: book/bibliography

@@ -1,33 +1,58 @@
-"""The scorecard of the book's first chapter: one row per checkable claim of the paper.
+"""The book's one verdict engine: the scorecard, the findings beyond the paper, and the
+numbers that more than one page quotes.
 
-Every row restates a claim (where the paper makes it), what the executed results show, and a
-mark, one of ``"reproduced"``, ``"partly"`` or ``"not reproduced"``, computed from those
-results by a rule written down in the function that makes the row. The scorecard reports: it
-never raises because a claim does not hold.
+The scorecard has one row per distinct claim of the paper. Each row restates the claim (and
+says which part of it is our reading rather than the paper's words), what the executed
+results show, and a mark computed from those results by a rule written down in the
+function that makes the row:
 
-Rows (the functions that make them)
+- ``"reproduced"``: the claim holds;
+- ``"partly"``: part of it holds, or it holds without the paper's significance;
+- ``"not reproduced"``: it fails;
+- ``"cannot be reproduced"``: no run can reproduce it, whatever the implementation (for
+  example a negative value of a square root). Counted apart from the claims that fail.
+
+The scorecard reports; it never raises because a claim does not hold.
+:func:`skillpaper.stats.claim_checks` is a view of the same rows.
+
+Rows (the functions that make them, each row with a stable ``key``)
     :func:`feature_rows`      Sec. II, Figs. 3-4: equal M for an affinely related pair, the
-                              two inequalities, and the printed M values (signs, magnitudes).
+                              two inequalities (the second scored once, with the contradiction
+                              between its printed form and its printed values stated), the
+                              printed signs and magnitudes of M.
     :func:`skill_rows`        Sec. IV-A: skills come from optimal policies of the sub-task.
-    :func:`ordering_rows`     Sec. IV-B, Figs. 9-10: Q-learning slowest, proposed fastest,
-                              options in between (trial mean steps, SPEC §8 [choice]).
+    :func:`pair_rows`         Sec. IV-B, Figs. 9-10: each pair of methods in the paper's
+                              order, with its paired t-test and the paper's p < 0.001, once.
     :func:`convergence_rows`  Sec. IV-B: the proposed method converged faster than Q-learning
-                              and than options (episodes to converge, SPEC §8).
-    :func:`significance_rows` Sec. IV-B: a paired t-test finds p < 0.001 for every pair.
-    :func:`intrinsic_rows`    Sec. IV-B, Fig. 11: intrinsic reward rises with learning and
-                              stagnates from around episode 200.
-    :func:`search_rows`       Sec. III, IV-B: the proposed method explores less of the
-                              state-action space than Q-learning and options.
+                              and than options (episodes to converge).
+    :func:`intrinsic_rows`    Sec. IV-B, Fig. 11: the intrinsic reward rises and stagnates
+                              from around episode 200.
+    :func:`exploration_rows`  Sec. III, IV-B: Q-learning explores exhaustively and
+                              isotropically; the proposed method explores less, selectively.
+    :func:`ill_fitting_rows`  Sec. IV-B: ill-fitting skills still help.
 
-The statistics come from :mod:`skillpaper.stats` (the paired unit is the trial, SPEC §8); the
-arrays follow :class:`skillpaper.protocol.Results` (``[method, trial, experiment, episode]``).
+Findings (:data:`FINDINGS`) are what the ablation and sensitivity chapters find that the paper
+does not say; each is a function registered with :func:`finding` that returns its sentence
+and its number, so a chapter that adds one adds one function.
+
+:func:`book_verdict` computes all of it once for a build (scale and seed) and
+:meth:`BookVerdict.glue` glues every mark (``m_<key>``) and every shared number
+(``f_<key>``) into a page, each wrapped in an HTML span carrying its key, so that a test of
+the built book can check that a claim's mark and its numbers read the same on every page.
+
+The statistics come from :mod:`skillpaper.stats` (the paired unit is the trial, SPEC §8);
+the arrays follow :class:`skillpaper.protocol.Results` (``[method, trial, experiment,
+episode]``). Episodes are numbered from 0 (SPEC §8, episode numbering).
 """
 
 from __future__ import annotations
 
+import functools
+import html
 import math
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -47,32 +72,54 @@ __all__ = [
     "REPRODUCED",
     "PARTLY",
     "NOT_REPRODUCED",
+    "BY_CONSTRUCTION",
     "MARKS",
+    "CLAIM_MARKS",
     "COLUMNS",
     "CHAPTERS",
     "LINKED_CHAPTERS",
     "PRINTED_M",
+    "Fact",
+    "Finding",
+    "FINDINGS",
+    "finding",
     "feature_rows",
     "skill_rows",
-    "ordering_rows",
+    "pair_rows",
     "convergence_rows",
-    "significance_rows",
     "intrinsic_rows",
-    "search_rows",
+    "exploration_rows",
+    "ill_fitting_rows",
     "intrinsic_trend",
     "scorecard",
     "executed_scorecard",
+    "BookVerdict",
+    "book_verdict",
     "p_value_variants",
     "singular_skills",
     "mark_counts",
+    "mark_html",
+    "fact_html",
     "to_markdown",
+    "findings_markdown",
 ]
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
-#: The three marks, best first.
-MARKS = (REPRODUCED, PARTLY, NOT_REPRODUCED)
+BY_CONSTRUCTION = "cannot be reproduced"
+#: The four marks, best first.
+MARKS = (REPRODUCED, PARTLY, NOT_REPRODUCED, BY_CONSTRUCTION)
+#: The marks of claims a run can decide (the counts of the summary).
+CLAIM_MARKS = (REPRODUCED, PARTLY, NOT_REPRODUCED)
 #: Columns of a scorecard frame.
-COLUMNS = ("claim", "source", "paper_says", "we_find", "mark", "chapter")
+COLUMNS = ("key", "claim", "source", "reading", "paper_says", "we_find", "mark", "chapter")
+
+#: Icon and colour of each mark (the colour is never the only cue: icon and word go with it).
+MARK_STYLE = {
+    REPRODUCED: ("✔", "#007a5a"),
+    PARTLY: ("◐", "#8a5a00"),
+    NOT_REPRODUCED: ("✘", "#b3261e"),
+    BY_CONSTRUCTION: ("⊘", "#555555"),
+}
 
 #: The book's chapters (file stem -> title), in reading order.
 CHAPTERS = {
@@ -87,6 +134,7 @@ CHAPTERS = {
     "compute": "Compute",
     "data": "Data",
     "discussion": "Discussion",
+    "interpretations": "Interpretations",
 }
 #: Chapters a scorecard row may link to (those in the table of contents). A row whose chapter
 #: is not listed here shows the chapter's title without a link.
@@ -101,18 +149,19 @@ LINKED_CHAPTERS = (
     "discussion",
     "compute",
     "data",
+    "interpretations",
 )
 
 #: M values printed in Sec. II for the paths of Figs. 3 (M1 = M2) and 4 (M3 longer, M4
 #: shorter walk-around), as kept by :mod:`skillpaper.paths`.
 PRINTED_M = PAPER_M
 
-#: The paper's order of the methods, fastest first (Sec. IV-B, Figs. 9-10).
-PAPER_ORDER = ("proposed", "options", "q_learning")
 #: Significance level the paper reports for every pair (Sec. IV-B).
 PAPER_P = 0.001
 #: Level at which a difference in the paper's direction counts as significant here.
 ALPHA = 0.05
+#: Share of the path variants in which a relation of Fig. 4 must hold to count as reproduced.
+ROBUST_SHARE = 0.9
 #: Episode from which the paper sees the intrinsic reward stagnate (Sec. IV-B, Fig. 11), of
 #: the paper's 300; scaled to the run's number of episodes.
 PAPER_STAGNATION = 200
@@ -121,14 +170,14 @@ PAPER_EPISODES = 300
 _NAMES = {"q_learning": "Q-learning", "options": "options", "proposed": "proposed"}
 
 
-def _row(claim, source, paper_says, we_find, mark, chapter) -> dict:
+def _row(key, claim, source, paper_says, we_find, mark, chapter, reading="") -> dict:
     if mark not in MARKS:
         raise ValueError(f"mark {mark!r} is not one of {MARKS}")
     if chapter not in CHAPTERS:
         raise ValueError(f"chapter {chapter!r} is not one of {tuple(CHAPTERS)}")
     return dict(
-        claim=claim, source=source, paper_says=paper_says, we_find=we_find, mark=mark,
-        chapter=chapter,
+        key=key, claim=claim, source=source, reading=reading, paper_says=paper_says,
+        we_find=we_find, mark=mark, chapter=chapter,
     )  # fmt: skip
 
 
@@ -139,20 +188,27 @@ def _fmt_p(p: float) -> str:
 # ---------------------------------------------------------------------------------------
 # Sec. II, Figs. 3-4
 # ---------------------------------------------------------------------------------------
-def _relation_text(rel: str, main: bool, sweep) -> tuple[str, str]:
-    """Mark and text for one Fig. 4 relation: on the constructed paths (``main``) and, if a
-    :func:`skillpaper.paths.figure_4_sweep` frame is given, in its share of path variants.
-    Reproduced if it holds on the constructed paths and in at least half of the variants,
-    partly if only one of the two, not reproduced if neither (without a sweep: holds or
-    not)."""
-    text = "holds" if main else "fails"
+def _share(sweep, rel: str) -> float | None:
     if sweep is None or len(sweep) == 0:
+        return None
+    return float(np.mean(sweep[rel].astype(bool)))
+
+
+def _relation_mark(main: bool, share: float | None) -> tuple[str, str]:
+    """Mark and text for one Fig. 4 relation on the constructed paths (``main``) and in a
+    ``share`` of the path variants: reproduced if it holds on the constructed paths and in
+    at least :data:`ROBUST_SHARE` (90 %) of the variants; partly if it holds on one of the
+    two (on our paths, or in most variants); not reproduced otherwise. Without variants:
+    holds or not."""
+    text = "holds" if main else "fails"
+    if share is None:
         return (REPRODUCED if main else NOT_REPRODUCED), text
-    share = float(np.mean(sweep[rel].astype(bool)))
-    text += f" on our paths; holds in {100 * share:.0f} % of {len(sweep)} path variants"
-    most = share >= 0.5
-    mark = REPRODUCED if main and most else PARTLY if main or most else NOT_REPRODUCED
-    return mark, text
+    text += f" on our paths; holds in {100 * share:.0f} % of the path variants"
+    if main and share >= ROBUST_SHARE:
+        return REPRODUCED, text
+    if main or share >= 0.5:
+        return PARTLY, text
+    return NOT_REPRODUCED, text
 
 
 def feature_rows(M: Mapping[str, float], sweep=None, rtol: float = 1e-9) -> list[dict]:
@@ -163,13 +219,18 @@ def feature_rows(M: Mapping[str, float], sweep=None, rtol: float = 1e-9) -> list
     constructed paths of :mod:`skillpaper.paths`; ``sweep`` is optionally its
     :func:`~skillpaper.paths.figure_4_sweep` frame (the relations over path variants).
 
-    Rows and marks: M1 = M2 up to ``rtol`` (reproduced or not); the first inequality, the
-    second as printed (|M1 - M4| < |M3 - M4|, which the paper's own printed values break),
-    and the second the other way round (|M1 - M4| > |M3 - M4|, what the printed values and the
-    paper's sentence say), each by :func:`_relation_text`
-    (:func:`skillpaper.paths.figure_4_relations`); the printed signs (reproduced only if
-    every sign matches) and magnitudes (reproduced if every |M| is within 5 % of the printed
-    one, partly if within a factor of 2, else not), SPEC §3.
+    Rows and marks:
+        ``equal_M``: M1 = M2 up to ``rtol`` (reproduced or not);
+        ``first_inequality``: |M1 - M3| > |M1 - M4| (:func:`_relation_mark`);
+        ``second_inequality``: one row. The paper prints |M1 - M4| < |M3 - M4|, but its own
+        printed values (30.62 against 8.60) and its sentence ("existence of walk around
+        movement makes greater distinction than the difference of length") say
+        |M1 - M4| > |M3 - M4|; the row states this contradiction and scores the reading the
+        values and the sentence agree on (:func:`_relation_mark`);
+        ``printed_sign``: the printed values are negative, which eq. (1), a square root,
+        cannot give: cannot be reproduced, by construction, unless our M had those signs;
+        ``printed_magnitude``: reproduced if every |M| is within 5 % of the printed one,
+        partly if within a factor of 2, else not (SPEC §3).
     """
     m1, m2, m3, m4 = (float(M[k]) for k in ("M1", "M2", "M3", "M4"))
     pr = PRINTED_M
@@ -177,71 +238,72 @@ def feature_rows(M: Mapping[str, float], sweep=None, rtol: float = 1e-9) -> list
     equal = math.isclose(m1, m2, rel_tol=rtol, abs_tol=1e-12)
     rows.append(
         _row(
+            "equal_M",
             "Affinely related paths have equal M",
             "Sec. II, Fig. 3",
             "M1 = M2",
             f"M1 = {m1:.4f}, M2 = {m2:.4f}",
             REPRODUCED if equal else NOT_REPRODUCED,
             "invariant_feature",
+            reading="the two paths are ours, built in the spirit of Fig. 3",
         )
     )
-    ours = figure_4_relations(m1, m3, m4)
-    printed = figure_4_relations(pr["M1"], pr["M3"], pr["M4"])
+    mine = {"M1": m1, "M3": m3, "M4": m4}
 
     def gap(a, b, values):
         return abs(values[a] - values[b])
 
-    mine = {"M1": m1, "M3": m3, "M4": m4}
-    relations = (
-        (
-            "first",
+    ours = figure_4_relations(m1, m3, m4)
+    mark, text = _relation_mark(bool(ours["first"]), _share(sweep, "first"))
+    rows.append(
+        _row(
+            "first_inequality",
             "The shorter walk-around is closer to the straight path",
-            "|M1 - M3| > |M1 - M4|",
-            ("M1", "M3"),
-            ("M1", "M4"),
-        ),
-        (
-            "second_printed",
-            "A walk-around matters more than its length, as printed",
-            "|M1 - M4| < |M3 - M4|",
-            ("M1", "M4"),
-            ("M3", "M4"),
-        ),
-        (
-            "second_numbers",
-            "A walk-around matters more than its length, as the printed values have it",
-            "|M1 - M4| > |M3 - M4|",
-            ("M1", "M4"),
-            ("M3", "M4"),
-        ),
+            "Sec. II, Figs. 3-4",
+            f"|M1 - M3| > |M1 - M4| (printed values: {gap('M1', 'M3', pr):.2f} > "
+            f"{gap('M1', 'M4', pr):.2f})",
+            f"|M1 - M3| = {gap('M1', 'M3', mine):.4f}, |M1 - M4| = "
+            f"{gap('M1', 'M4', mine):.4f}: {text}",
+            mark,
+            "invariant_feature",
+            reading="the paths and their variants are ours",
+        )
     )
-    for key, claim, formula, (a, b), (c, d) in relations:
-        says = (
-            f"{formula}; the printed values give {gap(a, b, pr):.2f} and {gap(c, d, pr):.2f}"
-            f" ({'consistent' if printed[key] else 'inconsistent'})"
+    printed_ok = figure_4_relations(pr["M1"], pr["M3"], pr["M4"])["second_printed"]
+    mark, text = _relation_mark(bool(ours["second_numbers"]), _share(sweep, "second_numbers"))
+    contradiction = (
+        ""
+        if printed_ok
+        else f": the printed values give {gap('M1', 'M4', pr):.2f} > "
+        f"{gap('M3', 'M4', pr):.2f}, which contradicts the printed inequality and agrees with "
+        "the sentence"
+    )
+    rows.append(
+        _row(
+            "second_inequality",
+            "A walk-around matters more than its length",
+            "Sec. II, Figs. 3-4",
+            f'printed: |M1 - M4| < |M3 - M4|; the sentence: the walk-around "makes greater '
+            f'distinction than the difference of length"{contradiction}',
+            f"scored as |M1 - M4| > |M3 - M4|: |M1 - M4| = {gap('M1', 'M4', mine):.4f}, "
+            f"|M3 - M4| = {gap('M3', 'M4', mine):.4f}: {text}",
+            mark,
+            "invariant_feature",
+            reading="we score the direction of the printed values and the sentence, not the "
+            "printed inequality",
         )
-        mark, text = _relation_text(key, bool(ours[key]), sweep)
-        rows.append(
-            _row(
-                claim,
-                "Sec. II, Figs. 3-4",
-                says,
-                f"|{a} - {b}| = {gap(a, b, mine):.4f}, |{c} - {d}| = {gap(c, d, mine):.4f}: "
-                + text,
-                mark,
-                "invariant_feature",
-            )
-        )
+    )
     ours_all = {k: float(M[k]) for k in pr}
     same_sign = all(np.sign(ours_all[k]) == np.sign(v) for k, v in pr.items())
     rows.append(
         _row(
-            "Printed M values are negative",
+            "printed_sign",
+            "The printed M values are negative",
             "Sec. II",
             "M1 = M2 = -70.47, M3 = -31.25, M4 = -39.85",
-            "eq. (1) is a square root, so M >= 0; ours: "
+            "eq. (1) is a square root, so M ≥ 0 on any path; ours: "
             + ", ".join(f"{k} = {v:.2f}" for k, v in ours_all.items()),
-            REPRODUCED if same_sign else NOT_REPRODUCED,
+            REPRODUCED if same_sign else BY_CONSTRUCTION,
             "invariant_feature",
         )
     )
@@ -254,12 +316,14 @@ def feature_rows(M: Mapping[str, float], sweep=None, rtol: float = 1e-9) -> list
         mark = NOT_REPRODUCED
     rows.append(
         _row(
-            "Printed magnitudes of M",
+            "printed_magnitude",
+            "The printed magnitudes of M",
             "Sec. II",
             "|M| = 70.47, 70.47, 31.25, 39.85",
             "|M| ours / printed: " + ", ".join(f"{r:.3f}" for r in ratios),
             mark,
             "invariant_feature",
+            reading="the paper does not give its paths, so ours stand in for them",
         )
     )
     return rows
@@ -269,7 +333,8 @@ def feature_rows(M: Mapping[str, float], sweep=None, rtol: float = 1e-9) -> list
 # Sec. IV-A: skills
 # ---------------------------------------------------------------------------------------
 def skill_rows(results) -> list[dict]:
-    """Row for "skill is acquired from execution of optimal policy for sub-task" (Sec. IV-A).
+    """Row ``skills_optimal`` for "skill is acquired from execution of optimal policy for
+    sub-task" (Sec. IV-A).
 
     ``results.skill_lengths[trial, skill]`` holds T_Lambda. In the acquisition room the
     cells along the wall are never obstacles (SPEC §1), so a shortest path from (1, 1) to
@@ -285,6 +350,7 @@ def skill_rows(results) -> list[dict]:
     mark = REPRODUCED if share == 1 else PARTLY if share >= 0.5 else NOT_REPRODUCED
     return [
         _row(
+            "skills_optimal",
             "Skills are optimal paths of the sub-task",
             "Sec. IV-A, Fig. 7",
             f"skills from the optimal policy ({shortest} moves to ({n},{n}))",
@@ -292,97 +358,83 @@ def skill_rows(results) -> list[dict]:
             f"longest T = {int(lengths.max())}",
             mark,
             "skills_options",
+            reading="acquisition stops at the first greedy rollout without a revisit (SPEC §4)",
         )
     ]
 
 
 # ---------------------------------------------------------------------------------------
-# Sec. IV-B: order of the methods, convergence, significance
+# Sec. IV-B: the pairs of methods, convergence
 # ---------------------------------------------------------------------------------------
-def _pair(tests: pd.DataFrame, a: str, b: str) -> tuple[float, float, float]:
-    """(mean of ``a``, mean of ``b``, p) from a :func:`skillpaper.stats.paired_tests` frame,
-    whichever way round the pair is stored."""
+def _pair(tests: pd.DataFrame, a: str, b: str) -> tuple[float, float, float, pd.Series]:
+    """(mean of ``a``, mean of ``b``, p, row) from a :func:`skillpaper.stats.paired_tests`
+    frame, whichever way round the pair is stored."""
     hit = tests[(tests["a"] == a) & (tests["b"] == b)]
     if len(hit):
         r = hit.iloc[0]
-        return float(r["mean_a"]), float(r["mean_b"]), float(r["p"])
+        return float(r["mean_a"]), float(r["mean_b"]), float(r["p"]), r
     hit = tests[(tests["a"] == b) & (tests["b"] == a)]
     if len(hit):
         r = hit.iloc[0]
-        return float(r["mean_b"]), float(r["mean_a"]), float(r["p"])
+        return float(r["mean_b"]), float(r["mean_a"]), float(r["p"]), r
     raise ValueError(f"no paired test of {a} and {b}")
 
 
-def _faster(tests, fast: str, slow: str, alpha: float) -> tuple[bool, bool, str]:
-    """Is ``fast`` faster (fewer steps) than ``slow``, and significantly so?"""
-    m_fast, m_slow, p = _pair(tests, fast, slow)
-    holds = m_fast < m_slow
-    text = f"{_NAMES[fast]} {m_fast:.1f} vs {_NAMES[slow]} {m_slow:.1f} ({_fmt_p(p)})"
-    return holds, bool(holds and p < alpha), text
+#: The three comparisons of the paper's order (fast, slow, key), fastest pair first.
+PAIRS = (
+    ("options", "q_learning", "options_vs_q_learning"),
+    ("proposed", "q_learning", "proposed_vs_q_learning"),
+    ("proposed", "options", "proposed_vs_options"),
+)
 
 
-def _grade(checks: list[tuple[bool, bool, str]]) -> str:
-    """Reproduced if every comparison holds significantly; partly if at least one holds
-    (significantly or not); not reproduced if none holds."""
-    if all(sig for _, sig, _ in checks):
-        return REPRODUCED
-    if any(holds for holds, _, _ in checks):
-        return PARTLY
-    return NOT_REPRODUCED
-
-
-def ordering_rows(results, which: str = "all", alpha: float = ALPHA) -> list[dict]:
-    """Rows for the order of the three methods in mean steps per episode (Figs. 9-10).
+def pair_rows(results, which: str = "all", threshold: float = PAPER_P) -> list[dict]:
+    """One row per pair of methods for the order of Figs. 9-10 together with "the
+    significant difference was found between every two methods (p < 0.001)" (Sec. IV-B).
 
     The statistic is :func:`skillpaper.stats.trial_statistic` ``which`` (default: a trial's
-    mean steps over all episodes, SPEC §8 [choice]); each comparison is the paired test of
-    :func:`skillpaper.stats.paired_tests`. A comparison *holds* if the mean over trials is in
-    the paper's direction and is *significant* if, in addition, p < ``alpha``. Mark:
-    reproduced if every comparison of the claim holds significantly, partly if at least one
-    holds, not reproduced if none does.
+    mean steps over all episodes, SPEC §8 [choice]); the test is the paired t-test over
+    trials of :func:`skillpaper.stats.paired_tests`. Each t-test appears once. Mark:
+    reproduced if the faster method of the paper's order needs fewer steps and p <
+    ``threshold`` (the paper's 0.001); partly if it needs fewer steps with a larger p; not
+    reproduced if it does not need fewer steps. That the proposed method is faster than both
+    others is the paper's; that options lie between it and Q-learning is our reading of the
+    figures (the paper's text only says every two methods differ).
     """
     tests = paired_tests(results, which=which)
-    label = "mean steps per episode" if which == "all" else f"steps ({which})"
-    claims = [
-        (
-            "Q-learning is the slowest",
-            "Q-learning needs the most steps (Figs. 9-10)",
-            [("options", "q_learning"), ("proposed", "q_learning")],
-        ),
-        (
-            "The proposed method is the fastest",
-            "proposed converged faster than Q-learning and options (Figs. 9-10)",
-            [("proposed", "q_learning"), ("proposed", "options")],
-        ),
-        (
-            "Options lie between the two",
-            "options faster than Q-learning, slower than proposed (Figs. 9-10)",
-            [("options", "q_learning"), ("proposed", "options")],
-        ),
-    ]
     rows = []
-    for claim, says, pairs in claims:
-        checks = [_faster(tests, f, s, alpha) for f, s in pairs]
+    for fast, slow, key in PAIRS:
+        m_fast, m_slow, p, r = _pair(tests, fast, slow)
+        holds = m_fast < m_slow
+        mark = REPRODUCED if holds and p < threshold else PARTLY if holds else NOT_REPRODUCED
+        reading = "the direction is read from Figs. 9-10" if fast == "options" else ""
         rows.append(
             _row(
-                claim,
+                key,
+                f"{_NAMES[fast].capitalize()} needs fewer steps than {_NAMES[slow]}",
                 "Sec. IV-B, Figs. 9-10",
-                says,
-                f"{label}: " + "; ".join(c[2] for c in checks),
-                _grade(checks),
+                f"{_NAMES[fast]} below {_NAMES[slow]} in Figs. 9-10; paired t-test p < 0.001",
+                f"mean steps per episode {m_fast:.1f} vs {m_slow:.1f}; t({int(r['df'])}) = "
+                f"{abs(float(r['t'])):.1f}, {_fmt_p(p)}",
+                mark,
                 "main_results",
+                reading="the test's unit and statistic are ours (SPEC §8)"
+                + (f"; {reading}" if reading else ""),
             )
         )
     return rows
 
 
 def convergence_rows(results, alpha: float = ALPHA) -> list[dict]:
-    """Rows for "proposed method converged significantly faster than Q-learning" and "also
-    converged faster than option framework" (Sec. IV-B).
+    """Rows ``converge_vs_q_learning`` and ``converge_vs_options`` for "proposed method
+    converged significantly faster than Q-learning" and "also converged faster than option
+    framework" (Sec. IV-B).
 
     The statistic is :func:`skillpaper.stats.trial_statistic` ``"to_converge"`` (episodes to
-    reach within 10 % of the trial's shortest path, SPEC §8); marks as in
-    :func:`ordering_rows`, one comparison per row.
+    reach within 10 % of the trial's shortest path, SPEC §8; a trial that never gets there
+    counts the number of episodes, a censored value). Mark: reproduced if the proposed
+    method's mean is lower with paired p < ``alpha``; partly if lower without significance;
+    not reproduced otherwise.
     """
     tests = paired_tests(results, which="to_converge")
     reached = converged(results).sum(axis=1)
@@ -393,96 +445,25 @@ def convergence_rows(results, alpha: float = ALPHA) -> list[dict]:
 
     rows = []
     for slow in ("q_learning", "options"):
-        m_fast, m_slow, p = _pair(tests, "proposed", slow)
+        m_fast, m_slow, p, _ = _pair(tests, "proposed", slow)
         holds = m_fast < m_slow
-        check = (holds, bool(holds and p < alpha), "")
+        mark = REPRODUCED if holds and p < alpha else PARTLY if holds else NOT_REPRODUCED
         rows.append(
             _row(
+                f"converge_vs_{slow}",
                 f"The proposed method converges faster than {_NAMES[slow]}",
                 "Sec. IV-B",
-                f"proposed converged (significantly) faster than {_NAMES[slow]}",
+                f"proposed converged {'significantly ' if slow == 'q_learning' else ''}"
+                f"faster than {_NAMES[slow]}",
                 f"episodes to converge: proposed {m_fast:.1f} ({share('proposed')} trials "
                 f"converge) vs {_NAMES[slow]} {m_slow:.1f} ({share(slow)}; a trial that "
                 f"never converges counts {results.episodes}) ({_fmt_p(p)})",
-                _grade([check]),
-                "main_results",
-            )
-        )
-    return rows
-
-
-def significance_rows(
-    results, which: str = "all", threshold: float = PAPER_P, alpha: float = ALPHA
-) -> list[dict]:
-    """One row per pair of methods for "significant difference between every two methods
-    (p < 0.001)" (Sec. IV-B): paired t-test over trials (SPEC §8) of
-    :func:`skillpaper.stats.paired_tests` ``which``. Mark: reproduced if p < ``threshold``,
-    partly if p < ``alpha``, else not reproduced."""
-    tests = paired_tests(results, which=which)
-    rows = []
-    for _, r in tests.iterrows():
-        p = float(r["p"])
-        if p < threshold:
-            mark = REPRODUCED
-        elif p < alpha:
-            mark = PARTLY
-        else:
-            mark = NOT_REPRODUCED
-        a, b = _NAMES.get(r["a"], r["a"]), _NAMES.get(r["b"], r["b"])
-        rows.append(
-            _row(
-                f"Paired t-test {a} vs {b}: p < 0.001",
-                "Sec. IV-B",
-                "p < 0.001",
-                f"t({int(r['df'])}) = {float(r['t']):.2f}, {_fmt_p(p)}, "
-                f"mean difference {float(r['mean_diff']):.1f} steps",
                 mark,
                 "main_results",
+                reading='"converged" as within 10 % of the shortest path (SPEC §8)',
             )
         )
     return rows
-
-
-# ---------------------------------------------------------------------------------------
-# Sec. III, IV-B: active reduction of the search space
-# ---------------------------------------------------------------------------------------
-def search_rows(visited: pd.DataFrame, alpha: float = ALPHA) -> list[dict]:
-    """Row for "proposed method does not explore entire state-action space" while Q-learning
-    "requires exhaustive exploration" and options do "not bias exploration in state-action
-    space" (Sec. IV-B).
-
-    ``visited`` is a :func:`skillpaper.sweep.visited_fraction` frame (columns method, trial,
-    experiment, episodes, pairs); its last checkpoint is used, each trial's value the mean
-    of its experiments. Comparisons as in :func:`ordering_rows` (fewer pairs tried is the
-    paper's direction; paired t-test over trials).
-    """
-    last = visited[visited["episodes"] == visited["episodes"].max()]
-    share = last.groupby(["method", "trial"], observed=True)["pairs"].mean().unstack("trial")
-    checks = []
-    for other in ("q_learning", "options"):
-        x, y = share.loc["proposed"].to_numpy(), share.loc[other].to_numpy()
-        p = _paired_p(x, y)
-        holds = bool(x.mean() < y.mean())
-        checks.append(
-            (
-                holds,
-                bool(holds and p < alpha),
-                f"proposed {100 * x.mean():.1f} % vs {_NAMES[other]} {100 * y.mean():.1f} % "
-                f"({_fmt_p(p)})",
-            )
-        )
-    e = int(last["episodes"].iloc[0])
-    return [
-        _row(
-            "The proposed method explores less of the state-action space",
-            "Sec. III, IV-B",
-            "proposed does not explore the entire state-action space; Q-learning needs "
-            "exhaustive exploration; options do not bias it",
-            f"state-action pairs tried after {e} episodes: " + "; ".join(c[2] for c in checks),
-            _grade(checks),
-            "main_results",
-        )
-    ]
 
 
 # ---------------------------------------------------------------------------------------
@@ -503,7 +484,8 @@ def _paired_p(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def intrinsic_trend(results) -> dict:
-    """The numbers behind the Fig. 11 rows, for the proposed method.
+    """The numbers behind the Fig. 11 rows, for the proposed method (the one definition of
+    them the book uses).
 
     From :func:`skillpaper.stats.intrinsic_windows` (mean r_int per skill execution in the
     first and last sixth of the episodes, per trial) and
@@ -516,9 +498,10 @@ def intrinsic_trend(results) -> dict:
         p_rise: paired t-test p of late vs early (trials);
         boundary: the episode splitting the slopes (200 of 300); slope_early, slope_late:
         mean slopes per episode; p_slopes: paired t-test p of late vs early slopes;
-        onset: first episode (window centre) at which the smoothed mean curve has made 90 %
-        of its rise from its first to its last point (NaN if it does not rise);
-        paper_onset: 200 scaled to the run's episodes; episodes: E.
+        onset: first episode (window centre, episodes from 0) at which the smoothed mean
+        curve has made 90 % of its rise from its first to its last point (NaN if it does
+        not rise); paper_onset: 200 scaled to the run's episodes; episodes: E;
+        peak_share: the mean curve's mean over all episodes as a share of r_p.
     """
     early, late, w = intrinsic_windows(results)
     s0, s1, boundary = intrinsic_slopes(results)
@@ -530,6 +513,7 @@ def intrinsic_trend(results) -> dict:
     centre = np.arange(len(smooth)) + (w2 - 1) / 2
     rise = float(smooth[-1] - smooth[0])
     onset = float(centre[np.argmax(smooth >= smooth[0] + 0.9 * rise)]) if rise > 0 else np.nan
+    r_p = results.config.r_p
     return dict(
         window=int(w),
         early=float(_nanmean(early)),
@@ -542,22 +526,26 @@ def intrinsic_trend(results) -> dict:
         onset=onset,
         paper_onset=PAPER_STAGNATION * n_ep / PAPER_EPISODES,
         episodes=int(n_ep),
+        peak_share=float(_nanmean(mean)) / r_p if r_p > 0 else float("nan"),
     )
 
 
+def _onset_text(onset: float) -> str:
+    return f"{onset:.0f}" if np.isfinite(onset) else "never (no rise)"
+
+
 def intrinsic_rows(results, alpha: float = ALPHA) -> list[dict]:
-    """Rows for Fig. 11 (Sec. IV-B): "intrinsic reward ... increased in accordance with
-    progress of learning" and "stagnation from around 200 episode" (numbers of
-    :func:`intrinsic_trend`).
+    """Rows ``intrinsic_rises`` and ``stagnation`` for Fig. 11 (Sec. IV-B): "intrinsic
+    reward ... increased in accordance with progress of learning" and "stagnation from
+    around 200 episode" (numbers of :func:`intrinsic_trend`).
 
     Rising: reproduced if the last window's mean exceeds the first's with paired p <
-    ``alpha`` (the rule of :func:`skillpaper.stats.claim_checks`), partly if it exceeds
-    without significance, else not reproduced.
+    ``alpha``, partly if it exceeds without significance, else not reproduced.
     Stagnation: not reproduced unless the slope after episode 200 is below the slope before
-    with paired p < ``alpha`` (the rule of :func:`skillpaper.stats.claim_checks`); then
-    reproduced if, in addition, the curve is flat after 200 (late slope at most a tenth of
-    the early one) and the plateau begins around 200 (the 90 % point within 50 episodes of
-    it, both scaled to the run's episodes), partly if either refinement fails.
+    with paired p < ``alpha``; then reproduced if, in addition, the curve is flat after 200
+    (late slope at most a tenth of the early one) and the plateau begins around 200 (the
+    90 % point within 50 episodes of it, both scaled to the run's episodes), partly if either
+    refinement fails.
     """
     if "proposed" not in results.methods or results.trials < 2:
         return []
@@ -567,13 +555,15 @@ def intrinsic_rows(results, alpha: float = ALPHA) -> list[dict]:
     sig = bool(up and tr["p_rise"] < alpha)
     rows = [
         _row(
-            "Intrinsic reward rises with learning",
+            "intrinsic_rises",
+            "The intrinsic reward rises with learning",
             "Sec. IV-B, Fig. 11",
             "intrinsic reward increased in accordance with progress of learning",
             f"mean r_int per skill execution {tr['early']:.3f} in episodes 0-{w - 1}, "
             f"{tr['late']:.3f} in {e - w}-{e - 1} ({_fmt_p(tr['p_rise'])})",
             REPRODUCED if sig else PARTLY if up else NOT_REPRODUCED,
             "main_results",
+            reading='"per one skill execution" as the mean over an episode\'s executions',
         )
     ]
     b = tr["boundary"]
@@ -588,20 +578,181 @@ def intrinsic_rows(results, alpha: float = ALPHA) -> list[dict]:
         mark = REPRODUCED
     else:
         mark = PARTLY
-    onset = f"{tr['onset']:.0f}" if np.isfinite(tr["onset"]) else "never (no rise)"
     rows.append(
         _row(
-            "Intrinsic reward stagnates from around episode 200",
+            "stagnation",
+            "The intrinsic reward stagnates from around episode 200",
             "Sec. IV-B, Fig. 11",
             "stagnation from around 200 episode",
             f"slope per 100 episodes {100 * s0:.3f} over 0-{b - 1}, {100 * s1:.3f} over "
             f"{b}-{e - 1} ({_fmt_p(tr['p_slopes'])}); 90 % of the rise reached at episode "
-            f"{onset}",
+            f"{_onset_text(tr['onset'])}",
             mark,
             "main_results",
+            reading='"around" as within 50 episodes of 200',
         )
     )
     return rows
+
+
+# ---------------------------------------------------------------------------------------
+# Sec. III, IV-B: where the learners explore
+# ---------------------------------------------------------------------------------------
+def _grade(checks: list[tuple[bool, bool]]) -> str:
+    """Reproduced if every comparison holds significantly; partly if at least one holds
+    (significantly or not); not reproduced if none holds."""
+    if all(sig for _, sig in checks):
+        return REPRODUCED
+    if any(holds for holds, _ in checks):
+        return PARTLY
+    return NOT_REPRODUCED
+
+
+def exploration_rows(explore: pd.DataFrame, alpha: float = ALPHA) -> list[dict]:
+    """Rows for Sec. IV-B's account of the ranking, from a
+    :func:`skillpaper.exploration.exploration_table` frame (one row per method and trial).
+
+    ``q_exhaustive``, "[Q-learning] requires exhaustive exploration": reproduced if
+    Q-learning tries at least 95 % of the state-action pairs in an experiment (mean over
+    trials), partly if at least 80 %, else not.
+    ``q_isotropic``, "explored isotropically centering around initial state in Q-learning":
+    reproduced if the BFS distance from the start explains at least half of the variance of
+    Q-learning's log counts (R² ≥ 0.5) and more than it does for the proposed method in every
+    trial; partly if one of the two; else not.
+    ``explores_less``, "proposed method does not explore entire state-action space" (and the
+    option framework "does not bias exploration in state-action space"): fewer pairs tried
+    than Q-learning and than options, paired t-test over trials (reproduced if both
+    significantly at ``alpha``, partly if one holds, else not).
+    ``selective``, "the agent explores in accordance with skills": half of the proposed
+    method's actions fall in fewer cells than Q-learning's, and a larger share of them in the
+    band along the start-goal diagonal, in every trial (reproduced), in most trials (partly),
+    else not.
+    """
+    wide = {
+        c: explore.pivot(index="trial", columns="method", values=c)
+        for c in ("pairs", "start_r2", "half_cells", "band_share")
+    }
+    mean = explore.groupby("method", observed=True).mean(numeric_only=True)
+    q, p = mean.loc["q_learning"], mean.loc["proposed"]
+    rows = []
+    share = float(q["pairs"])
+    rows.append(
+        _row(
+            "q_exhaustive",
+            "Q-learning explores exhaustively",
+            "Sec. IV-B",
+            'Q-learning "requires exhaustive exploration"',
+            f"Q-learning tries {100 * share:.1f} % of the state-action pairs in an experiment",
+            REPRODUCED if share >= 0.95 else PARTLY if share >= 0.8 else NOT_REPRODUCED,
+            "main_results",
+            reading='"exhaustive" as at least 95 % of the pairs tried',
+        )
+    )
+    r2 = wide["start_r2"]
+    every = bool((r2["proposed"] < r2["q_learning"]).all())
+    strong = bool(q["start_r2"] >= 0.5)
+    rows.append(
+        _row(
+            "q_isotropic",
+            "Q-learning explores isotropically around the start",
+            "Sec. IV-B",
+            '"explored isotropically centering around initial state in Q-learning"',
+            f"distance from the start explains R² = {q['start_r2']:.2f} of Q-learning's log "
+            f"counts (proposed {p['start_r2']:.2f}; lower for the proposed method in "
+            f"{int((r2['proposed'] < r2['q_learning']).sum())} of {len(r2)} trials)",
+            REPRODUCED if strong and every else PARTLY if strong or every else NOT_REPRODUCED,
+            "main_results",
+            reading="isotropy measured as the R² of the counts on the distance from the start",
+        )
+    )
+    checks, parts = [], []
+    pairs = wide["pairs"]
+    for other in ("q_learning", "options"):
+        x, y = pairs["proposed"].to_numpy(), pairs[other].to_numpy()
+        pv = _paired_p(x, y)
+        holds = bool(x.mean() < y.mean())
+        checks.append((holds, bool(holds and pv < alpha)))
+        parts.append(
+            f"proposed {100 * x.mean():.1f} % vs {_NAMES[other]} {100 * y.mean():.1f} % "
+            f"({_fmt_p(pv)})"
+        )
+    rows.append(
+        _row(
+            "explores_less",
+            "The proposed method explores less of the state-action space",
+            "Sec. III, IV-B",
+            'the proposed method "does not explore entire state-action space"; options do '
+            '"not bias exploration in state-action space"',
+            "state-action pairs tried in an experiment: " + "; ".join(parts),
+            _grade(checks),
+            "main_results",
+        )
+    )
+    half, band = wide["half_cells"], wide["band_share"]
+    n = len(half)
+    fewer = int((half["proposed"] < half["q_learning"]).sum())
+    more = int((band["proposed"] > band["q_learning"]).sum())
+    if fewer == n and more == n:
+        mark = REPRODUCED
+    elif fewer > n / 2 and more > n / 2:
+        mark = PARTLY
+    else:
+        mark = NOT_REPRODUCED
+    rows.append(
+        _row(
+            "selective",
+            "The proposed method explores selectively, along its skills",
+            "Sec. III, IV-B",
+            '"the agent explores in accordance with skills"',
+            f"half of its actions in {100 * p['half_cells']:.1f} % of the free cells "
+            f"(Q-learning {100 * q['half_cells']:.1f} %; fewer in {fewer} of {n} trials); "
+            f"{100 * p['band_share']:.1f} % in the diagonal band (Q-learning "
+            f"{100 * q['band_share']:.1f} %; more in {more} of {n} trials)",
+            mark,
+            "main_results",
+            reading="selectivity as concentration and as the share near the start-goal diagonal",
+        )
+    )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------
+# Sec. IV-B: ill-fitting skills
+# ---------------------------------------------------------------------------------------
+def ill_fitting_rows(q_learning: np.ndarray, variants: Mapping[str, np.ndarray]) -> list[dict]:
+    """Row ``ill_fitting`` for "Available skills may not be perfectly appropriate ... it can
+    be helpful to accelerate learning. Because ill-fitting skills would provide negative
+    biases to the agent, they contribute to reduce search space" (Sec. IV-B).
+
+    ``q_learning[trial]`` is Q-learning's per-trial mean steps and ``variants`` maps a kind of
+    ill-fitting skill (``"random"``: random action sequences of the acquired lengths;
+    ``"other_goal"``: skills acquired for another goal, SPEC §4) to the proposed method's
+    per-trial mean steps with those skills (same trials, common random numbers). A kind
+    *helps* if it needs fewer steps than Q-learning with paired p < 0.05. Mark: reproduced
+    if every kind helps, partly if at least one does, else not reproduced.
+    """
+    q = np.asarray(q_learning, dtype=np.float64)
+    checks, parts = [], []
+    names = {"random": "random action sequences", "other_goal": "skills for another goal"}
+    for kind, x in variants.items():
+        x = np.asarray(x, dtype=np.float64)
+        pv = _paired_p(x, q)
+        holds = bool(x.mean() < q.mean())
+        checks.append((holds, bool(holds and pv < ALPHA)))
+        parts.append(f"{names.get(kind, kind)} {x.mean():.1f} ({_fmt_p(pv)})")
+    return [
+        _row(
+            "ill_fitting",
+            "Ill-fitting skills still help",
+            "Sec. IV-B",
+            'ill-fitting skills "can be helpful to accelerate learning" and "contribute to '
+            'reduce search space"',
+            f"mean steps per episode against Q-learning's {q.mean():.1f}: " + "; ".join(parts),
+            _grade(checks),
+            "ablation_intrinsic",
+            reading='"ill-fitting" as random or other-goal skills (SPEC §4)',
+        )
+    ]
 
 
 # ---------------------------------------------------------------------------------------
@@ -611,29 +762,402 @@ def scorecard(
     results,
     feature_values: Mapping[str, float] | None = None,
     feature_sweep=None,
-    visited=None,
+    explore: pd.DataFrame | None = None,
+    ill_fitting: tuple | None = None,
 ) -> pd.DataFrame:
-    """The scorecard: one row per checkable claim, columns :data:`COLUMNS`.
+    """The scorecard: one row per distinct claim, columns :data:`COLUMNS`.
 
     ``results`` is a :class:`skillpaper.protocol.Results` with all three methods;
     ``feature_values`` the M1..M4 of the constructed Figs. 3-4 paths (rows omitted if None)
     and ``feature_sweep`` optionally :func:`skillpaper.paths.figure_4_sweep` (see
-    :func:`feature_rows`); ``visited`` optionally a :func:`skillpaper.sweep.visited_fraction`
-    frame (:func:`search_rows`).
+    :func:`feature_rows`); ``explore`` optionally a
+    :func:`skillpaper.exploration.exploration_table` frame (:func:`exploration_rows`);
+    ``ill_fitting`` optionally the arguments of :func:`ill_fitting_rows`.
     """
     rows: list[dict] = []
     if feature_values is not None:
         rows += feature_rows(feature_values, feature_sweep)
     rows += skill_rows(results)
-    rows += ordering_rows(results)
+    rows += pair_rows(results)
     rows += convergence_rows(results)
-    rows += significance_rows(results)
     rows += intrinsic_rows(results)
-    if visited is not None:
-        rows += search_rows(visited)
+    if explore is not None:
+        rows += exploration_rows(explore)
+    if ill_fitting is not None:
+        rows += ill_fitting_rows(*ill_fitting)
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
+def mark_counts(card: pd.DataFrame) -> dict[str, int]:
+    """Rows per mark, every mark present (zero if unused), plus ``"total"`` (every row) and
+    ``"claims"`` (the rows a run can decide, :data:`CLAIM_MARKS`)."""
+    counts = {m: int((card["mark"] == m).sum()) for m in MARKS}
+    counts["total"] = int(len(card))
+    counts["claims"] = sum(counts[m] for m in CLAIM_MARKS)
+    return counts
+
+
+# ---------------------------------------------------------------------------------------
+# Findings beyond the paper
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Finding:
+    """A finding of a chapter that the paper does not state: ``compute(runs)`` returns
+    ``(sentence, number)`` for a :class:`BookRuns`; ``anchor`` is a label in ``chapter``."""
+
+    key: str
+    title: str
+    chapter: str
+    anchor: str | None
+    compute: Callable
+
+
+#: Every finding, in the order of the table. :func:`finding` appends to it.
+FINDINGS: list[Finding] = []
+
+
+def finding(key: str, title: str, chapter: str, anchor: str | None = None):
+    """Register a finding: decorate a function ``f(runs) -> (sentence, number)``."""
+    if chapter not in CHAPTERS:
+        raise ValueError(f"chapter {chapter!r} is not one of {tuple(CHAPTERS)}")
+
+    def register(fn):
+        if any(f.key == key for f in FINDINGS):
+            raise ValueError(f"finding {key!r} is registered twice")
+        FINDINGS.append(Finding(key, title, chapter, anchor, fn))
+        return fn
+
+    return register
+
+
+class BookRuns:
+    """The runs of one build (``scale``, ``seed``) that the verdicts read, each loaded once:
+    the shared protocol run and the book's sweeps (:mod:`skillpaper.interpretations`), from
+    the on-disk cache the chapters share."""
+
+    def __init__(self, scale=None, seed: int = 0):
+        from .cache import cached_protocol
+        from .scale import current_scale
+
+        self.scale = current_scale(scale) if scale is None or isinstance(scale, str) else scale
+        self.seed = seed
+        self.results = cached_protocol(scale=self.scale, seed=seed)
+        self.sweeps: dict = {}
+
+    def sweep(self, name: str):
+        """The sweep ``name`` of :data:`skillpaper.interpretations.SWEEPS` (cached)."""
+        from .interpretations import SWEEPS
+        from .sweep import sweep
+
+        if name not in self.sweeps:
+            sw = SWEEPS[name]
+            self.sweeps[name] = sweep(
+                grid=sw.grid, methods=sw.methods, scale=self.scale, seed=self.seed,
+                progress=False,
+            )  # fmt: skip
+        return self.sweeps[name]
+
+    @functools.cached_property
+    def explore(self) -> pd.DataFrame:
+        """:func:`skillpaper.exploration.exploration_table` of the shared run's experiments."""
+        from .exploration import experiment_visits, exploration_table, trial_rooms
+
+        r = self.results
+        visits = experiment_visits(r.config, r.methods, r.trials, r.experiments, seed=r.seed)
+        if not np.array_equal(visits.sum(axis=(3, 4)), r.steps.sum(axis=3)):
+            raise RuntimeError("the visit counts are not those of the shared run")
+        return exploration_table(visits, trial_rooms(r.config, r.trials, seed=r.seed), r.methods)
+
+
+def _variant(runs: BookRuns, name: str, **changes):
+    sw = runs.sweep(name)
+    return sw.results[sw.index(**changes)]
+
+
+def _mean_steps(res, method: str = "proposed", last: int | None = None) -> float:
+    curves = res.trial_curves("steps")[res.index(method)]
+    return float((curves if last is None else curves[:, -last:]).mean())
+
+
+@finding("constant_bonus", "The intrinsic reward acts as a near-constant bonus",
+         "ablation_intrinsic")  # fmt: skip
+def _constant_bonus(runs: BookRuns):
+    tr = intrinsic_trend(runs.results)
+    base = _mean_steps(_variant(runs, "intrinsic"))
+    blind = _mean_steps(_variant(runs, "intrinsic", rho=100.0))
+    sharp = _mean_steps(_variant(runs, "intrinsic", rho=1.0))
+    text = (
+        f"r_int stays at {100 * tr['peak_share']:.0f} % of its peak r_p on average; an r_int "
+        f"blind to reproducibility (ρ = 100) gives {blind:.1f} mean steps against {base:.1f} "
+        f"with the paper's ρ = 10, a sharply selective one (ρ = 1) {sharp:.1f}"
+    )
+    return text, f"{100 * tr['peak_share']:.0f} % of r_p"
+
+
+@finding("head_start", "The head start comes from skills that point at the goal",
+         "main_results")  # fmt: skip
+def _head_start(runs: BookRuns):
+    r = runs.results
+    first = r.trial_curves("steps")[:, :, 0].mean(axis=1)
+    other = _variant(runs, "intrinsic", skill_source="other_goal")
+    other_first = float(other.trial_curves("steps")[0, :, 0].mean())
+    p, q = first[r.index("proposed")], first[r.index("q_learning")]
+    text = (
+        f"in the first episode, before any learning, the proposed method needs {p:.1f} steps "
+        f"against {q:.1f} for Q-learning; with skills acquired for another goal it needs "
+        f"{other_first:.1f}, and still {_mean_steps(other):.1f} over all episodes"
+    )
+    return text, f"{p:.1f} vs {other_first:.1f} steps"
+
+
+@finding("options_rise", "The option framework gets worse before it gets better",
+         "main_results")  # fmt: skip
+def _options_rise(runs: BookRuns):
+    r = runs.results
+    curve = r.trial_curves("steps")[r.index("options")].mean(axis=0)
+    peak = int(curve.argmax())
+    text = (
+        f"its mean curve starts at {curve[0]:.1f} steps and climbs to {curve[peak]:.1f} at "
+        f"episode {peak} before it falls"
+    )
+    return text, f"{curve[0]:.1f} → {curve[peak]:.1f} steps"
+
+
+@finding("extrinsic_essential", "The extrinsic part R_Λ of eq. (5) is essential, the "
+         "bootstrap term is not", "ablation_intrinsic")  # fmt: skip
+def _extrinsic(runs: BookRuns):
+    r = runs.results
+    q50 = _mean_steps(r, "q_learning", last=50)
+    noext = _mean_steps(_variant(runs, "intrinsic", skill_value_extrinsic=False), last=50)
+    noboot = _mean_steps(_variant(runs, "intrinsic", skill_value_bootstrap=False))
+    base = _mean_steps(_variant(runs, "intrinsic"))
+    text = (
+        f"without R_Λ the last 50 episodes take {noext:.1f} steps, worse than Q-learning's "
+        f"{q50:.1f}; without the bootstrap term the mean steps are {noboot:.1f} "
+        f"(base {base:.1f})"
+    )
+    return text, f"{noext:.1f} vs {q50:.1f} steps"
+
+
+@finding("one_skill", "One skill does almost as well as ten", "ablation_intrinsic")
+def _one_skill(runs: BookRuns):
+    sk = runs.sweep("skills")
+    one, ten = (_mean_steps(sk.results[sk.index(n_skills=n)]) for n in (1, 10))
+    text = f"the proposed method needs {one:.1f} mean steps with one skill, {ten:.1f} with ten"
+    return text, f"{one:.1f} vs {ten:.1f} steps"
+
+
+@finding("beta_saturates", "The benefit of β saturates at about the paper's 0.5",
+         "ablation_beta")  # fmt: skip
+def _beta(runs: BookRuns):
+    b = runs.sweep("beta")
+    means = {v["beta"]: _mean_steps(res) for v, res in zip(b.variants, b.results, strict=True)}
+    last = {
+        v["beta"]: _mean_steps(res, last=50) for v, res in zip(b.variants, b.results, strict=True)
+    }
+    best = min(means, key=means.get)
+    text = (
+        f"every positive β beats β = 0 (Q-learning, {means[0.0]:.1f} mean steps); the lowest "
+        f"mean is at β = {best:g}; β = 4 settles on longer paths (last 50 episodes "
+        f"{last[4.0]:.1f} against {last[0.5]:.1f} at β = 0.5)"
+    )
+    return text, f"best β = {best:g}"
+
+
+@finding("obstacles_60", "The paper's ordering breaks at 60 obstacles", "sensitivity")
+def _obstacles(runs: BookRuns):
+    s = runs.sweep("sensitivity")
+    order = s.ordering("mean_steps").set_index("label")
+    dense = order.loc["n_obstacles=60"]
+    held = [n for n in (0, 15, 45) if order.loc[f"n_obstacles={n}", "holds"]]
+    held = ([30] if order.loc["base", "holds"] else []) + held
+    text = (
+        f"with 60 obstacles the proposed method needs {dense['proposed']:.1f} mean steps "
+        f"against {dense['options']:.1f} for the options "
+        f"({format_p(dense['p_proposed_options'])}); the ordering holds with "
+        + ", ".join(str(n) for n in sorted(held))
+        + " obstacles"
+    )
+    return text, f"{dense['proposed']:.1f} vs {dense['options']:.1f} steps"
+
+
+@finding("deviation_stuck", "A skill that ends at its first deviation gets the agent stuck",
+         "sensitivity")  # fmt: skip
+def _deviation(runs: BookRuns):
+    res = _variant(runs, "sensitivity", skill_execution="until_deviation")
+    steps = res.steps[res.index("proposed")]
+    stuck = int((steps[:, :, -1] == res.config.max_steps).sum())
+    holds50 = runs.sweep("sensitivity").ordering("last50_steps").set_index("label")
+    ok = bool(holds50.loc["skill_execution=until_deviation", "holds"])
+    text = (
+        f"in {stuck} of {steps[:, :, -1].size} experiments the last episode still ends at the "
+        f"step limit; over the last 50 episodes the paper's ordering "
+        f"{'holds' if ok else 'does not hold'}"
+    )
+    return text, f"{stuck} of {steps[:, :, -1].size} experiments"
+
+
+@finding("robust", "The ordering survives every other unstated choice", "sensitivity")
+def _robust(runs: BookRuns):
+    s = runs.sweep("sensitivity")
+    order = s.ordering("mean_steps")
+    n, total = int(order["holds"].sum()), len(order)
+    fails = order.loc[~order["holds"], "label"].tolist()
+    text = f"the ordering holds with every p < 0.001 in {n} of {total} variants" + (
+        f" (fails: {', '.join(fails)})" if fails else ""
+    )
+    return text, f"{n} of {total} variants"
+
+
+def findings_table(runs: BookRuns, findings: Iterable[Finding] | None = None) -> pd.DataFrame:
+    """One row per finding: key, finding, we_find, number, chapter, anchor."""
+    rows = []
+    for f in FINDINGS if findings is None else findings:
+        text, number = f.compute(runs)
+        rows.append(
+            dict(key=f.key, finding=f.title, we_find=text, number=number, chapter=f.chapter,
+                 anchor=f.anchor)
+        )  # fmt: skip
+    return pd.DataFrame(rows, columns=["key", "finding", "we_find", "number", "chapter", "anchor"])
+
+
+# ---------------------------------------------------------------------------------------
+# Shared numbers and the verdict of a build
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Fact:
+    """A number (or short text) that more than one page quotes: its ``value`` and the
+    ``text`` every page shows."""
+
+    key: str
+    value: object
+    text: str
+
+
+def _facts(runs: BookRuns, card: pd.DataFrame) -> dict[str, Fact]:
+    r = runs.results
+    out: dict[str, Fact] = {}
+
+    def put(key, value, fmt="{}"):
+        text = fmt.format(value) if not isinstance(value, str) else value
+        out[key] = Fact(key, value, text)
+
+    put("n_trials", r.trials)
+    put("n_experiments", r.experiments)
+    put("n_episodes", r.episodes)
+    put("last_episode", r.episodes - 1)
+    steps = trial_statistic(r, "all").mean(axis=1)
+    first = r.trial_curves("steps")[:, :, 0].mean(axis=1)
+    reached = converged(r).sum(axis=1)
+    for m in r.methods:
+        i = r.index(m)
+        put(f"steps_{m}", float(steps[i]), "{:.1f}")
+        put(f"first_{m}", float(first[i]), "{:.1f}")
+        put(f"converged_{m}", int(reached[i]))
+    tests = paired_tests(r, "all")
+    for fast, slow, key in PAIRS:
+        p = _pair(tests, fast, slow)[2]
+        put(f"p_{key}", _fmt_p(p))
+    tr = intrinsic_trend(r)
+    put("rint_early", tr["early"], "{:.3f}")
+    put("rint_late", tr["late"], "{:.3f}")
+    put("rint_window", tr["window"])
+    put("rint_late_start", tr["episodes"] - tr["window"])
+    put("rint_peak_share", 100 * tr["peak_share"], "{:.0f} %")
+    put("onset", tr["onset"], _onset_text(tr["onset"]))
+    put("slope_early", 100 * tr["slope_early"], "{:.3f}")
+    put("slope_late", 100 * tr["slope_late"], "{:.3f}")
+    put("slope_boundary", tr["boundary"])
+    lengths = np.asarray(r.skill_lengths)
+    if lengths.size:
+        shortest = 2 * (r.config.skill_room_size - 1)
+        put("skill_T", shortest)
+        put("skill_shortest_share", 100 * float(np.mean(lengths == shortest)), "{:.1f} %")
+        put("skill_longest", int(lengths.max()))
+        put("skill_total", int(lengths.size))
+    ex = runs.explore.groupby("method", observed=True).mean(numeric_only=True)
+    for m in r.methods:
+        put(f"pairs_{m}", 100 * float(ex.loc[m, "pairs"]), "{:.1f} %")
+    counts = mark_counts(card)
+    put("n_claims", counts["claims"])
+    put("n_rows", counts["total"])
+    put("n_reproduced", counts[REPRODUCED])
+    put("n_partly", counts[PARTLY])
+    put("n_not", counts[NOT_REPRODUCED])
+    put("n_construction", counts[BY_CONSTRUCTION])
+    dev = _variant(runs, "sensitivity", skill_execution="until_deviation")
+    last = dev.steps[dev.index("proposed")][:, :, -1]
+    put("dev_stuck", int((last == dev.config.max_steps).sum()))
+    put("dev_experiments", int(last.size))
+    return out
+
+
+@dataclass
+class BookVerdict:
+    """Everything the book decides, computed once per build: the scorecard ``card``, the
+    ``findings`` table and the shared numbers ``facts`` (key -> :class:`Fact`)."""
+
+    runs: BookRuns
+    card: pd.DataFrame
+    findings: pd.DataFrame
+    facts: dict = field(default_factory=dict)
+
+    def mark(self, key: str) -> str:
+        """The mark of the scorecard row ``key``."""
+        hit = self.card[self.card["key"] == key]
+        if hit.empty:
+            raise KeyError(f"no scorecard row {key!r}; rows: {list(self.card['key'])}")
+        return str(hit["mark"].iloc[0])
+
+    def glue(self, glue=None) -> None:
+        """Glue every mark as ``m_<row key>`` and every fact as ``f_<fact key>`` (Markdown
+        with a span naming the key; paste with ``{glue:md}``), and the mark's plain word
+        as ``w_<row key>``."""
+        if glue is None:
+            from myst_nb import glue
+        from IPython.display import Markdown
+
+        for r in self.card.itertuples(index=False):
+            glue(f"m_{r.key}", Markdown(mark_html(r.mark, r.key)), display=False)
+            glue(f"w_{r.key}", r.mark, display=False)
+        for key, f in self.facts.items():
+            glue(f"f_{key}", Markdown(fact_html(f)), display=False)
+
+
+def executed_scorecard(scale=None, seed: int = 0, runs: BookRuns | None = None) -> pd.DataFrame:
+    """The book's scorecard at ``scale`` (default :func:`skillpaper.scale.current_scale`):
+    the shared protocol run (:func:`skillpaper.cache.cached_protocol`), the constructed
+    paths of Figs. 3-4 and their variants with the pseudo-inverse (:mod:`skillpaper.paths`),
+    the exploration measures of the shared run's experiments
+    (:func:`skillpaper.exploration.exploration_table`) and the ill-fitting-skill runs of the
+    intrinsic-reward ablation (:data:`skillpaper.interpretations.INTRINSIC_GRID`)."""
+    from . import paths
+
+    runs = runs or BookRuns(scale, seed)
+    results = runs.results
+    _, red, blue = paths.figure_3_paths()
+    _, shorter, longer = paths.figure_4_paths()
+    M = {"M1": red.M(), "M2": blue.M(), "M3": longer.M(), "M4": shorter.M()}
+    sweep = paths.figure_4_sweep()
+    sweep = sweep[sweep["inverse"] == "pinv"]  # the default inverse of eq. (1), SPEC §3
+    q = trial_statistic(results, "all")[results.index("q_learning")]
+    ill = {
+        kind: trial_statistic(_variant(runs, "intrinsic", skill_source=kind), "all")[0]
+        for kind in ("random", "other_goal")
+    }
+    return scorecard(results, M, sweep, runs.explore, (q, ill))
+
+
+def book_verdict(scale=None, seed: int = 0) -> BookVerdict:
+    """The scorecard, the findings and the shared numbers of a build at ``scale``."""
+    runs = BookRuns(scale, seed)
+    card = executed_scorecard(runs=runs)
+    return BookVerdict(runs, card, findings_table(runs), _facts(runs, card))
+
+
+# ---------------------------------------------------------------------------------------
+# The Discussion's numbers
+# ---------------------------------------------------------------------------------------
 def p_value_variants(results) -> pd.DataFrame:
     """The p-value of every pair of methods under other readings of Sec. IV-B's "paired
     t-test" (SPEC §8 [choice]), for the Discussion.
@@ -691,61 +1215,79 @@ def singular_skills(config, trials: int, seed: int = 0) -> tuple[int, int]:
     return singular, total
 
 
-def executed_scorecard(scale=None, seed: int = 0) -> pd.DataFrame:
-    """The book's scorecard at ``scale`` (default :func:`skillpaper.scale.current_scale`):
-    the shared protocol run (:func:`skillpaper.cache.cached_protocol`), the constructed
-    paths of Figs. 3-4 and their variants with the pseudo-inverse (:mod:`skillpaper.paths`),
-    and the state-action
-    pairs tried by the end of learning (:func:`skillpaper.sweep.visited_fraction`, same
-    trials, experiments and seed)."""
-    from . import paths
-    from .cache import cached_protocol
-    from .sweep import visited_fraction
+# ---------------------------------------------------------------------------------------
+# Rendering
+# ---------------------------------------------------------------------------------------
+def _slug(mark: str) -> str:
+    return mark.replace(" ", "-")
 
-    results = cached_protocol(scale=scale, seed=seed)
-    _, red, blue = paths.figure_3_paths()
-    _, shorter, longer = paths.figure_4_paths()
-    M = {"M1": red.M(), "M2": blue.M(), "M3": longer.M(), "M4": shorter.M()}
-    visited = visited_fraction(
-        results.config,
-        trials=results.trials,
-        experiments=results.experiments,
-        seed=seed,
-        checkpoints=(results.episodes,),
+
+def mark_html(mark: str, key: str | None = None) -> str:
+    """A mark as the book shows it: icon, colour and word in one span (class ``sp-mark``,
+    ``data-claim`` the row's key)."""
+    if mark not in MARKS:
+        raise ValueError(f"mark {mark!r} is not one of {MARKS}")
+    icon, colour = MARK_STYLE[mark]
+    claim = f' data-claim="{html.escape(key)}"' if key else ""
+    return (
+        f'<span class="sp-mark sp-mark-{_slug(mark)}"{claim} '
+        f'style="color:{colour};font-weight:600;white-space:nowrap">{icon}&nbsp;{mark}</span>'
     )
-    sweep = paths.figure_4_sweep()
-    sweep = sweep[sweep["inverse"] == "pinv"]  # the default inverse of eq. (1), SPEC §3
-    return scorecard(results, M, sweep, visited)
 
 
-def mark_counts(card: pd.DataFrame) -> dict[str, int]:
-    """Rows per mark, every mark present (zero if unused), plus ``"total"``."""
-    counts = {m: int((card["mark"] == m).sum()) for m in MARKS}
-    counts["total"] = int(len(card))
-    return counts
+def fact_html(fact: Fact) -> str:
+    """A shared number as the book shows it: a span (class ``sp-fact``, ``data-fact`` its
+    key) around its text."""
+    return (
+        f'<span class="sp-fact" data-fact="{html.escape(fact.key)}">{html.escape(fact.text)}</span>'
+    )
 
 
 def _cell(text) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ")
+    from .interpretations import link_spec
+
+    return link_spec(str(text).replace("|", "\\|").replace("\n", " "))
 
 
-def _chapter_link(stem: str, linked: Iterable[str]) -> str:
+def _chapter_link(stem: str, linked: Iterable[str], anchor: str | None = None) -> str:
     title = CHAPTERS[stem]
-    return f"[{title}]({stem}.ipynb)" if stem in set(linked) else title
-
-
-_BADGE = {REPRODUCED: "reproduced", PARTLY: "*partly*", NOT_REPRODUCED: "**not reproduced**"}
+    if stem not in set(linked):
+        return title
+    if anchor:
+        return f"{{ref}}`{title} <{anchor}>`"
+    return f"[{title}]({stem}.ipynb)"
 
 
 def to_markdown(card: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
-    """The scorecard as a Markdown (MyST) pipe table. The chapter column links to the
-    chapter's notebook (a cross-reference Sphinx resolves) when the chapter is in
-    ``linked``, else shows its title."""
+    """The scorecard as a Markdown (MyST) pipe table: #, claim (source; our reading, if any),
+    what the paper says, what we find, the mark (:func:`mark_html`) and the chapter that
+    shows it (a link when the chapter is in ``linked``). Rows that cannot be reproduced by
+    construction are numbered apart (C1, C2, ...), after the claims."""
     linked = tuple(linked)
-    head = "| # | Claim | Paper | We find | Mark | Shown in |\n|---|---|---|---|---|---|\n"
+    head = "| # | Claim | Paper says | We find | Mark | Shown in |\n|---|---|---|---|---|---|\n"
+    decided = card[card["mark"] != BY_CONSTRUCTION]
+    apart = card[card["mark"] == BY_CONSTRUCTION]
+    lines = []
+    for prefix, part in (("", decided), ("C", apart)):
+        for i, r in enumerate(part.itertuples(index=False), start=1):
+            claim = f"{_cell(r.claim)} ({_cell(r.source)})"
+            if r.reading:
+                claim += f"; *our reading: {_cell(r.reading)}*"
+            lines.append(
+                f"| {prefix}{i} | {claim} | {_cell(r.paper_says)} | {_cell(r.we_find)} | "
+                f"{mark_html(r.mark, r.key)} | {_chapter_link(r.chapter, linked)} |"
+            )
+    return head + "\n".join(lines) + "\n"
+
+
+def findings_markdown(findings: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
+    """The findings as a Markdown pipe table: #, finding, what we find, the number, the
+    chapter (a link)."""
+    linked = tuple(linked)
+    head = "| # | Finding | We find | Number | Shown in |\n|---|---|---|---|---|\n"
     lines = [
-        f"| {i} | {_cell(r.claim)} ({_cell(r.source)}) | {_cell(r.paper_says)} | "
-        f"{_cell(r.we_find)} | {_BADGE[r.mark]} | {_chapter_link(r.chapter, linked)} |"
-        for i, r in enumerate(card.itertuples(index=False), start=1)
+        f"| {i} | {_cell(r.finding)} | {_cell(r.we_find)} | {_cell(r.number)} | "
+        f"{_chapter_link(r.chapter, linked, r.anchor)} |"
+        for i, r in enumerate(findings.itertuples(index=False), start=1)
     ]
     return head + "\n".join(lines) + "\n"

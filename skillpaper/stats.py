@@ -42,6 +42,7 @@ __all__ = [
     "intrinsic_slopes",
     "plateau_episode",
     "format_p",
+    "format_p_value",
     "claim_checks",
 ]
 
@@ -390,120 +391,47 @@ def intrinsic_slopes(results: Results, split: float = 2 / 3) -> tuple[np.ndarray
 # --- claims of Sec. IV-B -----------------------------------------------------------------
 def format_p(p: float, undefined: str = "p = n/a") -> str:
     """A p-value as the book prints it: ``"p = 1.2e-05"`` below 0.001 (the paper's level,
-    Sec. IV-B), else ``"p = 0.123"``; ``undefined`` when p is not finite."""
+    Sec. IV-B), else ``"p = 0.123"``; ``"p < 1e-300"`` when p underflows to 0 (a t-test with
+    a huge t); ``undefined`` when p is not finite."""
     if not np.isfinite(p):
         return undefined
-    return f"p = {p:.1e}" if p < 1e-3 else f"p = {p:.3f}"
+    return "p " + format_p_value(p) if p == 0 else "p = " + format_p_value(p)
+
+
+def format_p_value(p: float) -> str:
+    """The number of :func:`format_p` alone, for table cells: ``"1.2e-05"``, ``"0.123"``,
+    ``"< 1e-300"`` (p underflowed to 0) or ``"n/a"``."""
+    if not np.isfinite(p):
+        return "n/a"
+    if p == 0:
+        return "< 1e-300"
+    return f"{p:.1e}" if p < 1e-3 else f"{p:.3f}"
 
 
 def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
-    """The checkable claims of Sec. IV-B, each judged from ``results`` (executed numbers only).
+    """The claims of Sec. IV-B that a protocol run decides, as the scorecard judges them:
+    the rows of :func:`skillpaper.scorecard.scorecard` made from ``results`` alone (the
+    pairs of methods with their paired t-tests, convergence, the intrinsic reward), so the
+    two never disagree.
 
-    Columns: claim, paper_says, we_find (the number that decides it), holds (bool, or None when
-    the results lack what the claim needs), figure (where the paper shows it).
-    Rules:
-        ranking claims compare the mean over trials of the all-episodes statistic;
-        "every pairwise difference p < 0.001": one row per pair, paired t-test on trials;
-        intrinsic reward rises: mean r_int in the last sixth of the episodes (250-299) above
-        the first sixth (0-49), paired t-test over trials, p < 0.05;
-        stagnation from around episode 200: the slope over episodes 200-299 below the slope
-        over 0-199, paired t-test over trials, p < 0.05 (we_find also gives where the mean
-        curve levels off, :func:`plateau_episode`);
-        proposed converges faster: its mean episodes to converge (SPEC §8) below each other
-        method's, paired t-test p < 0.05 for both pairs (censored values count as the number
-        of episodes, which understates the slower methods).
-    """
+    Columns: key, claim, paper_says, we_find, mark (the scorecard's), holds (True if
+    reproduced, False if not reproduced, None if partly), figure (where the paper shows it).
+    ``seed`` is accepted for compatibility; the scorecard's bootstrap seeds are fixed."""
+    from .scorecard import NOT_REPRODUCED, REPRODUCED, convergence_rows, intrinsic_rows, pair_rows
+
+    del seed
     rows = []
-
-    def add(claim, paper, found, holds, figure):
-        rows.append(
-            {"claim": claim, "paper_says": paper, "we_find": found, "holds": holds,
-             "figure": figure}
-        )  # fmt: skip
-
-    have = set(results.methods)
-    mean = dict(zip(results.methods, trial_statistic(results, "all").mean(axis=1), strict=True))
-    lab = {m: METHOD_LABELS[m] for m in results.methods}
-    order = " > ".join(f"{lab[m]} {mean[m]:.1f}" for m in sorted(mean, key=mean.get, reverse=True))
-    found = f"mean steps per episode (all episodes): {order}"
-    full = have == set(METHODS)
-    q, o, p = (mean.get(m, np.nan) for m in METHODS)
-    add(
-        "Q-learning is slowest", "Q-learning needs the most steps (read from Figs. 9-10)", found,
-        bool(q > o and q > p) if full else None, "Fig. 10",
-    )  # fmt: skip
-    add(
-        "proposed is fastest", "the proposed method needs the fewest steps (Figs. 9-10)", found,
-        bool(p < o and p < q) if full else None, "Fig. 10",
-    )  # fmt: skip
-    add(
-        "options between the two", "the option framework lies between them (read from Figs. 9-10)",
-        found, bool(p < o < q) if full else None, "Fig. 10",
-    )  # fmt: skip
-
-    tests = paired_tests(results, "all", seed)
-    for r in tests.itertuples():
-        add(
-            f"{lab[r.a]} vs {lab[r.b]}: p < 0.001",
-            "paired t-test, significant difference between every two methods (p < 0.001)",
-            f"t({r.df}) = {r.t:.2f}, {format_p(r.p)}, mean difference {r.mean_diff:.1f} steps "
-            f"[95% CI {r.ci_low:.1f}, {r.ci_high:.1f}], d_z = {r.dz:.2f}",
-            bool(r.p < 1e-3), "Fig. 10",
-        )  # fmt: skip
-
-    paper_rise = "intrinsic reward per skill execution increases with learning (Fig. 11)"
-    paper_stag = "stagnation from around episode 200 (Fig. 11)"
-    if "proposed" in have and results.trials >= 2:
-        i_p = results.index("proposed")
-        early, late, w = intrinsic_windows(results)
-        d = _paired(late, early, seed)
-        e = results.episodes
-        add(
-            "intrinsic reward per skill execution rises with learning", paper_rise,
-            f"mean r_int {np.nanmean(early):.3f} in episodes 0-{w - 1}, {np.nanmean(late):.3f} "
-            f"in {e - w}-{e - 1}; t({d['df']}) = {d['t']:.2f}, {format_p(d['p'])}",
-            bool(np.nanmean(late) > np.nanmean(early) and d["p"] < 0.05), "Fig. 11",
-        )  # fmt: skip
-        s0, s1, b = intrinsic_slopes(results)
-        d = _paired(s1, s0, seed)
-        onset = plateau_episode(_nanmean(results.trial_curves("intrinsic")[i_p], 0))
-        add(
-            "intrinsic reward stagnates from around episode 200", paper_stag,
-            f"slope per 100 episodes {100 * np.nanmean(s0):.3f} over 0-{b - 1}, "
-            f"{100 * np.nanmean(s1):.3f} over {b}-{e - 1}; t({d['df']}) = {d['t']:.2f}, "
-            f"{format_p(d['p'])}; the mean curve reaches 90% of its rise at episode {onset}",
-            bool(np.nanmean(s1) < np.nanmean(s0) and d["p"] < 0.05), "Fig. 11",
-        )  # fmt: skip
-    else:
-        add("intrinsic reward per skill execution rises with learning", paper_rise,
-            "not run (needs the proposed method and two trials)", None, "Fig. 11")  # fmt: skip
-        add("intrinsic reward stagnates from around episode 200", paper_stag,
-            "not run (needs the proposed method and two trials)", None, "Fig. 11")  # fmt: skip
-
-    paper_conv = (
-        "the proposed method converged significantly faster than Q-learning, and faster than "
-        "the option framework (Sec. IV-B, Figs. 9-10)"
+    made = pair_rows(results) if set(results.methods) == set(METHODS) else []
+    if set(results.methods) == set(METHODS):
+        made += convergence_rows(results)
+    made += intrinsic_rows(results)
+    for r in made:
+        holds = {REPRODUCED: True, NOT_REPRODUCED: False}.get(r["mark"])
+        figure = "Fig. 11" if r["key"] in ("intrinsic_rises", "stagnation") else "Fig. 10"
+        rows.append({**{k: r[k] for k in ("key", "claim", "paper_says", "we_find", "mark")},
+                     "holds": holds, "figure": figure})  # fmt: skip
+    frame = pd.DataFrame(
+        rows, columns=["key", "claim", "paper_says", "we_find", "mark", "holds", "figure"]
     )
-    if full:
-        conv = trial_statistic(results, "to_converge")
-        reached = converged(results)
-        ct = paired_tests(results, "to_converge", seed).set_index(["a", "b"])
-        parts = [
-            f"{lab[m]} {conv[i].mean():.0f} ({reached[i].sum()}/{results.trials} trials converge)"
-            for i, m in enumerate(results.methods)
-        ]
-        pq = ct.loc[("q_learning", "proposed")]
-        po = ct.loc[("options", "proposed")]
-        holds = bool(pq.mean_diff > 0 and po.mean_diff > 0 and pq.p < 0.05 and po.p < 0.05)
-        add(
-            "proposed converges faster than Q-learning and options", paper_conv,
-            "episodes to come within 10% of the shortest path: " + ", ".join(parts)
-            + f"; vs Q-learning {format_p(pq.p)}, vs options {format_p(po.p)}",
-            holds, "Fig. 10",
-        )  # fmt: skip
-    else:
-        add("proposed converges faster than Q-learning and options", paper_conv,
-            "not run (needs all three methods)", None, "Fig. 10")  # fmt: skip
-    frame = pd.DataFrame(rows, columns=["claim", "paper_says", "we_find", "holds", "figure"])
     frame["holds"] = pd.Series([r["holds"] for r in rows], dtype=object)  # True/False/None
     return frame

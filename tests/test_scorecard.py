@@ -9,7 +9,7 @@ import pytest
 from skillpaper import scorecard as sc
 from skillpaper.config import PaperConfig
 from skillpaper.protocol import METHODS, Results
-from skillpaper.stats import claim_checks
+from skillpaper.stats import format_p, paired_tests
 
 EPISODES = 300
 TRIALS = 8
@@ -57,55 +57,59 @@ def paper_order(noise: int = 0) -> np.ndarray:
 
 
 def marks(card: pd.DataFrame) -> dict[str, str]:
-    return dict(zip(card["claim"], card["mark"], strict=True))
+    return dict(zip(card["key"], card["mark"], strict=True))
 
 
 # --- Figs. 3-4 ---------------------------------------------------------------------------
-FEATURE_CLAIMS = 6  # M1 = M2, three relations, printed signs, printed magnitudes
+FEATURE_CLAIMS = 5  # M1 = M2, the two relations (the second once), printed signs, magnitudes
 
 
-def test_feature_rows_relations_hold_and_printed_values_do_not():
+def feature_marks(M, sweep=None) -> dict[str, str]:
+    return marks(pd.DataFrame(sc.feature_rows(M, sweep)))
+
+
+def test_feature_rows_relations_and_printed_values():
     # |M1 - M3| = 2 > |M1 - M4| = 0.5; |M1 - M4| = 0.5 < |M3 - M4| = 1.5
     rows = pd.DataFrame(sc.feature_rows({"M1": 1.0, "M2": 1.0, "M3": 3.0, "M4": 1.5}))
-    assert len(rows) == FEATURE_CLAIMS
-    assert list(rows["mark"][:3]) == [sc.REPRODUCED] * 3
-    assert rows["mark"][3] == sc.NOT_REPRODUCED  # the reversed second relation
-    # M >= 0 cannot carry the printed negative signs; |M| is far below the printed 30-70.
-    assert list(rows["mark"][4:]) == [sc.NOT_REPRODUCED] * 2
+    assert len(rows) == FEATURE_CLAIMS and rows["key"].is_unique
+    got = marks(rows)
+    assert got["equal_M"] == got["first_inequality"] == sc.REPRODUCED
+    # scored in the direction of the printed values and the sentence: fails here
+    assert got["second_inequality"] == sc.NOT_REPRODUCED
+    # M >= 0 cannot carry the printed negative signs (counted apart); |M| is far too small
+    assert got["printed_sign"] == sc.BY_CONSTRUCTION
+    assert got["printed_magnitude"] == sc.NOT_REPRODUCED
+
+
+def test_the_second_inequality_is_scored_once_with_its_contradiction():
+    rows = pd.DataFrame(sc.feature_rows(sc.PRINTED_M)).set_index("key")
+    second = rows.loc["second_inequality"]
+    assert "30.62 > 8.60" in second["paper_says"] and "contradicts" in second["paper_says"]
+    assert second["mark"] == sc.REPRODUCED  # the printed values satisfy their own reading
+    assert rows.loc["printed_sign", "mark"] == sc.REPRODUCED  # the printed values are negative
+    half = {k: v / 1.5 for k, v in sc.PRINTED_M.items()}  # right signs, magnitudes off by 1.5
+    assert feature_marks(half)["printed_magnitude"] == sc.PARTLY
 
 
 def test_feature_rows_fail_when_relations_fail():
     # |M1 - M3| = 0.2 < |M1 - M4| = 2; |M1 - M4| = 2 > |M3 - M4| = 1.8
-    rows = pd.DataFrame(sc.feature_rows({"M1": 1.0, "M2": 1.1, "M3": 1.2, "M4": 3.0}))
-    assert list(rows["mark"][:4]) == [sc.NOT_REPRODUCED] * 3 + [sc.REPRODUCED]
+    got = feature_marks({"M1": 1.0, "M2": 1.1, "M3": 1.2, "M4": 3.0})
+    assert got["equal_M"] == got["first_inequality"] == sc.NOT_REPRODUCED
+    assert got["second_inequality"] == sc.REPRODUCED
 
 
-def test_feature_rows_printed_values_reproduce_themselves():
-    rows = pd.DataFrame(sc.feature_rows(sc.PRINTED_M))
-    # The paper's own numbers break its second inequality: |M1 - M4| = 30.62 > |M3 - M4| = 8.60
-    expected = [sc.REPRODUCED, sc.REPRODUCED, sc.NOT_REPRODUCED, sc.REPRODUCED]
-    assert list(rows["mark"]) == expected + [sc.REPRODUCED] * 2
-    assert "30.62 and 8.60 (inconsistent)" in rows["paper_says"][2]
-    assert "30.62 and 8.60 (consistent)" in rows["paper_says"][3]
-    half = {k: v / 1.5 for k, v in sc.PRINTED_M.items()}  # right signs, magnitudes off by 1.5
-    assert sc.feature_rows(half)[-1]["mark"] == sc.PARTLY
-
-
-def test_feature_rows_grade_the_relations_over_path_variants():
-    M = {"M1": 1.0, "M2": 1.0, "M3": 3.0, "M4": 1.5}  # first relation holds on our paths
-    sweep = pd.DataFrame(
-        {
-            "first": [True, False, False],
-            "second_printed": [True, True, False],
-            "second_numbers": [False, False, False],
-        }
-    )
-    first, printed, numbers = sc.feature_rows(M, sweep)[1:4]
-    assert first["mark"] == sc.PARTLY and "33 % of 3 path variants" in first["we_find"]
-    assert printed["mark"] == sc.REPRODUCED
-    assert numbers["mark"] == sc.NOT_REPRODUCED
-    sweep["second_numbers"] = True
-    assert sc.feature_rows(M, sweep)[3]["mark"] == sc.PARTLY  # fails on ours, holds in most
+@pytest.mark.parametrize(
+    "share, mark", [(1.0, sc.REPRODUCED), (0.9, sc.REPRODUCED), (0.6, sc.PARTLY), (0.2, sc.PARTLY)]
+)
+def test_a_relation_must_hold_in_most_path_variants(share, mark):
+    M = {"M1": 1.0, "M2": 1.0, "M3": 3.0, "M4": 1.5}  # the first relation holds on our paths
+    n = 10
+    sweep = pd.DataFrame({"first": np.arange(n) < round(share * n), "second_numbers": False})
+    assert feature_marks(M, sweep)["first_inequality"] == mark
+    # failing on our paths: partly only if it holds in most variants
+    M_fail = {"M1": 1.0, "M2": 1.0, "M3": 1.2, "M4": 3.0}
+    expected = sc.PARTLY if share >= 0.5 else sc.NOT_REPRODUCED
+    assert feature_marks(M_fail, sweep)["first_inequality"] == expected
 
 
 # --- skills ------------------------------------------------------------------------------
@@ -120,52 +124,46 @@ def test_skill_rows_share_of_shortest_skills(share, mark):
     assert row["mark"] == mark
 
 
-# --- order, convergence and significance -----------------------------------------------
-def test_paper_order_is_reproduced():
+# --- the pairs of methods and convergence ---------------------------------------------------
+PAIR_KEYS = ("options_vs_q_learning", "proposed_vs_q_learning", "proposed_vs_options")
+
+
+def test_paper_order_is_reproduced_with_each_test_once():
     res = make_results(paper_order(noise=3), intrinsic=ramp(200))
     card = sc.scorecard(res)
     got = marks(card)
-    for claim in (
-        "Q-learning is the slowest",
-        "The proposed method is the fastest",
-        "Options lie between the two",
-    ):
-        assert got[claim] == sc.REPRODUCED
-    sig = card[card["claim"].str.startswith("Paired t-test")]
-    assert len(sig) == 3 and (sig["mark"] == sc.REPRODUCED).all()
+    assert [got[k] for k in PAIR_KEYS] == [sc.REPRODUCED] * 3
+    assert card["key"].is_unique
     assert list(card.columns) == list(sc.COLUMNS)
+    # every paired test of the paper's statistic is quoted in exactly one row
+    for t in paired_tests(res, "all").itertuples():
+        text = format_p(t.p)
+        assert sum(text in w for w in card["we_find"]) == 1, text
 
 
 def test_reversed_order_is_not_reproduced_and_does_not_raise():
     res = make_results(paper_order(noise=3)[::-1], intrinsic=ramp(200))
     got = marks(sc.scorecard(res))
-    assert got["Q-learning is the slowest"] == sc.NOT_REPRODUCED
-    assert got["The proposed method is the fastest"] == sc.NOT_REPRODUCED
-    assert got["Options lie between the two"] == sc.NOT_REPRODUCED
-    # still significantly different: the p < 0.001 rows do not care about the direction
-    sig = [m for c, m in got.items() if c.startswith("Paired t-test")]
-    assert sig == [sc.REPRODUCED] * 3
+    assert [got[k] for k in PAIR_KEYS] == [sc.NOT_REPRODUCED] * 3
 
 
 def test_right_order_without_significance_is_partly():
     # proposed vs options: mean difference 0.5 steps, trial differences +3 / -2
     levels = paper_order()
     levels[2] = levels[1] + np.where(np.arange(TRIALS) % 2, 2, -3)
+    levels[2] -= 1  # proposed slightly below options on average
     got = marks(sc.scorecard(make_results(levels, intrinsic=ramp(200))))
-    assert got["The proposed method is the fastest"] == sc.PARTLY
-    assert got["Options lie between the two"] == sc.PARTLY
-    assert got["Q-learning is the slowest"] == sc.REPRODUCED
-    assert got["Paired t-test options vs proposed: p < 0.001"] == sc.NOT_REPRODUCED
+    assert got["proposed_vs_options"] == sc.PARTLY
+    assert got["proposed_vs_q_learning"] == got["options_vs_q_learning"] == sc.REPRODUCED
 
 
-def test_significance_between_the_thresholds_is_partly():
+def test_significance_above_the_papers_level_is_partly():
     # options vs proposed: differences 4 +- 4 over 8 trials -> 0.001 < p < 0.05
     levels = paper_order()
     levels[2] = levels[1] - 4 - 4 * np.where(np.arange(TRIALS) % 2, 1, -1)
     levels[2, 0] += 1
-    rows = sc.significance_rows(make_results(levels))
-    p = {r["claim"]: r for r in rows}["Paired t-test options vs proposed: p < 0.001"]
-    assert p["mark"] == sc.PARTLY
+    rows = {r["key"]: r for r in sc.pair_rows(make_results(levels))}
+    assert rows["proposed_vs_options"]["mark"] == sc.PARTLY
 
 
 def test_convergence_rows_follow_episodes_to_converge():
@@ -202,58 +200,43 @@ def test_flat_intrinsic_reward_does_not_rise():
     assert _intrinsic_marks(flat) == (sc.NOT_REPRODUCED, sc.NOT_REPRODUCED)
 
 
-# --- search space ------------------------------------------------------------------------
-def visited(levels, checkpoints=(10, EPISODES)) -> pd.DataFrame:
-    """A visited_fraction-like frame: method i, trial j has tried ``levels[i][j]`` of the
-    pairs at the last checkpoint (and half of that before)."""
-    rows = [
-        (m, j, 0, e, 1.0, levels[i][j] * (1 if e == max(checkpoints) else 0.5))
-        for i, m in enumerate(METHODS)
-        for j in range(len(levels[i]))
-        for e in checkpoints
-    ]
-    return pd.DataFrame(
-        rows, columns=["method", "trial", "experiment", "episodes", "cells", "pairs"]
-    )
+# --- exploration and ill-fitting skills --------------------------------------------------
+def explore_frame(pairs, r2, half, band) -> pd.DataFrame:
+    """An exploration_table-like frame: per method (Q-learning, options, proposed) the value of
+    each measure in every trial, plus a small per-trial wobble."""
+    rows = []
+    for i, m in enumerate(METHODS):
+        for t in range(TRIALS):
+            w = 0.001 * (t % 3)
+            rows.append(dict(method=m, trial=t, cells=1.0, pairs=pairs[i] + w, cells_any=1.0,
+                             pairs_any=1.0, half_cells=half[i] + w, start_r2=r2[i] + w,
+                             band_share=band[i] + w, band_cells=0.3))  # fmt: skip
+    frame = pd.DataFrame(rows)
+    frame["method"] = pd.Categorical(frame["method"], categories=list(METHODS))
+    return frame
 
 
-def test_search_rows():
-    wobble = 0.01 * (np.arange(TRIALS) % 3)
-    (row,) = sc.search_rows(visited([0.99 + wobble / 2, 0.96 + wobble, 0.6 + wobble]))
-    assert row["mark"] == sc.REPRODUCED and f"after {EPISODES} episodes" in row["we_find"]
-    (row,) = sc.search_rows(visited([0.5 + wobble, 0.96 + wobble, 0.6 + wobble]))
-    assert row["mark"] == sc.PARTLY  # fewer than options, more than Q-learning
-    (row,) = sc.search_rows(visited([0.5 + wobble, 0.4 + wobble, 0.6 + wobble]))
+def test_exploration_rows():
+    got = marks(pd.DataFrame(sc.exploration_rows(
+        explore_frame(pairs=(0.99, 0.96, 0.6), r2=(0.7, 0.5, 0.2), half=(0.4, 0.3, 0.1),
+                      band=(0.3, 0.4, 0.6)))))  # fmt: skip
+    assert set(got.values()) == {sc.REPRODUCED}
+    got = marks(pd.DataFrame(sc.exploration_rows(
+        explore_frame(pairs=(0.7, 0.5, 0.6), r2=(0.1, 0.5, 0.2), half=(0.1, 0.3, 0.3),
+                      band=(0.5, 0.4, 0.3)))))  # fmt: skip
+    assert got["q_exhaustive"] == got["q_isotropic"] == got["selective"] == sc.NOT_REPRODUCED
+    assert got["explores_less"] == sc.PARTLY  # fewer pairs than Q-learning, more than options
+
+
+def test_ill_fitting_rows():
+    q = 130 + np.arange(TRIALS) % 3
+    good, bad = 60 + np.arange(TRIALS) % 2, 200 + np.arange(TRIALS) % 2
+    (row,) = sc.ill_fitting_rows(q, {"random": good, "other_goal": good})
+    assert row["mark"] == sc.REPRODUCED
+    (row,) = sc.ill_fitting_rows(q, {"random": bad, "other_goal": good})
+    assert row["mark"] == sc.PARTLY
+    (row,) = sc.ill_fitting_rows(q, {"random": bad, "other_goal": bad})
     assert row["mark"] == sc.NOT_REPRODUCED
-
-
-# --- agreement with stats.claim_checks ---------------------------------------------------
-@pytest.mark.parametrize("plateau", [60, 200, EPISODES])
-@pytest.mark.parametrize("flip", [False, True])
-def test_marks_refine_claim_checks(plateau, flip):
-    levels = paper_order(noise=3)
-    res = make_results(levels[::-1] if flip else levels, intrinsic=ramp(plateau))
-    card = sc.scorecard(res)
-    checks = claim_checks(res)
-    holds = dict(zip(checks["claim"], checks["holds"], strict=True))
-    got = marks(card)
-    pairs = [c for c in got if c.startswith("Paired t-test")]
-    pair_holds = [h for c, h in holds.items() if c.endswith("p < 0.001")]
-    assert [got[c] == sc.REPRODUCED for c in pairs] == pair_holds
-    rises = holds["intrinsic reward per skill execution rises with learning"]
-    assert (got["Intrinsic reward rises with learning"] == sc.REPRODUCED) == rises
-    stagnates = holds["intrinsic reward stagnates from around episode 200"]
-    stag = got["Intrinsic reward stagnates from around episode 200"]
-    assert (stag != sc.NOT_REPRODUCED) == stagnates
-    for claim, key in (
-        ("Q-learning is the slowest", "Q-learning is slowest"),
-        ("The proposed method is the fastest", "proposed is fastest"),
-        ("Options lie between the two", "options between the two"),
-    ):
-        if got[claim] == sc.REPRODUCED:
-            assert holds[key]
-        if not holds[key]:
-            assert got[claim] != sc.REPRODUCED
 
 
 # --- the table ----------------------------------------------------------------------------
@@ -261,20 +244,40 @@ def test_counts_and_markdown():
     res = make_results(paper_order(noise=3), intrinsic=ramp(200))
     card = sc.scorecard(res, feature_values={"M1": 1.0, "M2": 1.0, "M3": 3.0, "M4": 1.5})
     counts = sc.mark_counts(card)
-    assert set(counts) == {*sc.MARKS, "total"}
+    assert set(counts) == {*sc.MARKS, "total", "claims"}
     assert sum(counts[m] for m in sc.MARKS) == counts["total"] == len(card)
+    assert counts[sc.BY_CONSTRUCTION] == 1  # the printed signs
+    assert counts["claims"] == counts["total"] - 1
     text = sc.to_markdown(card)
     lines = text.strip().splitlines()
     assert len(lines) == 2 + len(card)
     assert all(line.count(" | ") == 5 for line in lines[2:])  # no stray pipes in cells
+    assert lines[-1].startswith("| C1 |")  # counted apart, after the claims
     assert "[Main results](main_results.ipynb)" in text
     assert "[The affine invariant feature](invariant_feature.ipynb)" in text
+    # every mark is an icon, a colour and a word, naming its row
+    for r in card.itertuples():
+        assert sc.mark_html(r.mark, r.key) in text
+    assert 'data-claim="printed_sign"' in text and "⊘" in text
     unlinked = sc.to_markdown(card, linked=())
     assert "](" not in unlinked and "Main results" in unlinked
 
 
-def test_rows_reject_unknown_marks_and_chapters():
-    with pytest.raises(ValueError, match="mark"):
-        sc._row("c", "s", "p", "w", "maybe", "main_results")
-    with pytest.raises(ValueError, match="chapter"):
-        sc._row("c", "s", "p", "w", sc.REPRODUCED, "appendix")
+def test_a_finding_is_one_registered_function():
+    before = list(sc.FINDINGS)
+    try:
+
+        @sc.finding("test_only", "A test finding", "sensitivity")
+        def _f(runs):
+            return f"{runs} runs", "42"
+
+        table = sc.findings_table("three", [sc.FINDINGS[-1]])
+        assert table.loc[0, "we_find"] == "three runs" and table.loc[0, "number"] == "42"
+        text = sc.findings_markdown(table)
+        assert "[Sensitivity to the interpretations](sensitivity.ipynb)" in text
+        with pytest.raises(ValueError, match="twice"):
+            sc.finding("test_only", "again", "sensitivity")(_f)
+        with pytest.raises(ValueError, match="chapter"):
+            sc.finding("other", "bad", "nowhere")
+    finally:
+        sc.FINDINGS[:] = before

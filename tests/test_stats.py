@@ -18,6 +18,7 @@ from skillpaper.stats import (
     claim_checks,
     converged,
     convergence_episode,
+    format_p,
     paired_tests,
     plateau_episode,
     summary_table,
@@ -215,27 +216,46 @@ def claims_results(order=(100, 50, 10), rising=True):
 
 def test_claim_checks_hold_when_built_to_hold():
     table = claim_checks(claims_results())
-    assert list(table.columns[:4]) == ["claim", "paper_says", "we_find", "holds"]
-    assert len(table) == 9
-    assert table.holds.tolist() == [True] * 9
+    assert list(table.columns[:5]) == ["key", "claim", "paper_says", "we_find", "mark"]
+    # three pairs, two convergence rows, the rise; the short ramp plateaus early, so the
+    # stagnation "from around episode 200" is at most partly reproduced
+    assert len(table) == 7
+    by_key = table.set_index("key")
+    for key in ("options_vs_q_learning", "proposed_vs_q_learning", "proposed_vs_options"):
+        assert by_key.loc[key, "holds"] is True
+    assert by_key.loc["intrinsic_rises", "holds"] is True
     assert all(isinstance(s, str) and any(ch.isdigit() for ch in s) for s in table.we_find)
 
 
 def test_claim_checks_fail_when_built_to_fail():
-    table = claim_checks(claims_results(order=(10, 50, 100), rising=False)).set_index("claim")
-    assert table.loc["Q-learning is slowest", "holds"] is False
-    assert table.loc["proposed is fastest", "holds"] is False
-    assert table.loc["options between the two", "holds"] is False
-    assert table.loc["intrinsic reward per skill execution rises with learning", "holds"] is False
-    assert table.loc["proposed converges faster than Q-learning and options", "holds"] is False
+    table = claim_checks(claims_results(order=(10, 50, 100), rising=False)).set_index("key")
+    for key in ("options_vs_q_learning", "proposed_vs_q_learning", "proposed_vs_options"):
+        assert table.loc[key, "holds"] is False
+    assert table.loc["intrinsic_rises", "holds"] is not True  # flat: no significant rise
+    assert table.loc["converge_vs_q_learning", "holds"] is False
+
+
+def test_claim_checks_are_the_scorecard_rows():
+    from skillpaper import scorecard
+
+    res = claims_results()
+    card = scorecard.scorecard(res).set_index("key")
+    checks = claim_checks(res).set_index("key")
+    for key, row in checks.iterrows():
+        assert row["mark"] == card.loc[key, "mark"] and row["we_find"] == card.loc[key, "we_find"]
 
 
 def test_claim_checks_without_proposed():
     steps = np.stack([np.full((3, 1, 20), v) for v in (30, 20)])
     res = make_results(steps, methods=("q_learning", "options"))
-    table = claim_checks(res).set_index("claim")
-    assert table.loc["proposed is fastest", "holds"] is None
-    assert table.loc["intrinsic reward stagnates from around episode 200", "holds"] is None
+    assert len(claim_checks(res)) == 0  # no claim of Sec. IV-B can be decided
+
+
+def test_format_p():
+    assert format_p(0.0) == "p < 1e-300"
+    assert format_p(1.23e-5) == "p = 1.2e-05"
+    assert format_p(0.1234) == "p = 0.123"
+    assert format_p(float("nan")) == "p = n/a"
 
 
 def test_plateau_episode():

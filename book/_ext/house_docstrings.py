@@ -13,7 +13,9 @@ lists that follow a paragraph directly. Read as RST, these give "Unexpected inde
 - a paragraph line ending in ``:`` gets a blank line after it (its indented block follows);
 - a blank line is inserted wherever the indentation decreases and before a bullet that
   follows a paragraph;
-- ``name: text`` items in a section body become bullets, so each item is its own line.
+- ``name: text`` items in a section body become bullets, so each item is its own line;
+- "SPEC §n" outside literals becomes a link to item n of the book's interpretations page
+  (label ``spec-<n>``), since the reader never sees the specification itself.
 """
 
 from __future__ import annotations
@@ -99,8 +101,34 @@ def normalise(lines: list[str]) -> list[str]:
     return result
 
 
+_SPEC = re.compile(r"SPEC §(\d+)")
+
+
+def link_spec(lines: list[str]) -> list[str]:
+    """Turn "SPEC §n" into ``:ref:`SPEC §n <spec-n>``` outside ``literals`` and literal
+    blocks (the lines after one ending in ``::``, indented deeper than it)."""
+    out, literal = [], None
+    for line in lines:
+        if literal is not None:
+            if line.strip() and _indent(line) <= literal:
+                literal = None
+            else:
+                out.append(line)
+                continue
+        parts = line.split("``")
+        for i in range(0, len(parts), 2):
+            parts[i] = _SPEC.sub(
+                lambda m: f":ref:`SPEC §{m.group(1)} <spec-{m.group(1)}>`", parts[i]
+            )
+        line = "``".join(parts)
+        out.append(line)
+        if line.rstrip().endswith("::"):
+            literal = _indent(line)
+    return out
+
+
 def _process(app, what, name, obj, options, lines):
-    lines[:] = normalise(lines)
+    lines[:] = link_spec(normalise(lines))
 
 
 def setup(app):
