@@ -168,6 +168,7 @@ PAPER_STAGNATION = 200
 PAPER_EPISODES = 300
 
 _NAMES = {"q_learning": "Q-learning", "options": "options", "proposed": "proposed"}
+_SUBJECT = {"options": "The option framework", "proposed": "The proposed method"}
 
 
 def _row(key, claim, source, paper_says, we_find, mark, chapter, reading="") -> dict:
@@ -411,7 +412,7 @@ def pair_rows(results, which: str = "all", threshold: float = PAPER_P) -> list[d
         rows.append(
             _row(
                 key,
-                f"{_NAMES[fast].capitalize()} needs fewer steps than {_NAMES[slow]}",
+                f"{_SUBJECT[fast]} needs fewer steps than {_NAMES[slow]}",
                 "Sec. IV-B, Figs. 9-10",
                 f"{_NAMES[fast]} below {_NAMES[slow]} in Figs. 9-10; paired t-test p < 0.001",
                 f"mean steps per episode {m_fast:.1f} vs {m_slow:.1f}; t({int(r['df'])}) = "
@@ -858,15 +859,25 @@ class BookRuns:
         return self.sweeps[name]
 
     @functools.cached_property
-    def explore(self) -> pd.DataFrame:
-        """:func:`skillpaper.exploration.exploration_table` of the shared run's experiments."""
-        from .exploration import experiment_visits, exploration_table, trial_rooms
+    def visits(self) -> np.ndarray:
+        """:func:`skillpaper.exploration.experiment_visits` of the shared run's experiments,
+        ``[method, trial, experiment, state, action]`` (checked: they add up to its steps)."""
+        from .exploration import experiment_visits
 
         r = self.results
         visits = experiment_visits(r.config, r.methods, r.trials, r.experiments, seed=r.seed)
         if not np.array_equal(visits.sum(axis=(3, 4)), r.steps.sum(axis=3)):
             raise RuntimeError("the visit counts are not those of the shared run")
-        return exploration_table(visits, trial_rooms(r.config, r.trials, seed=r.seed), r.methods)
+        return visits
+
+    @functools.cached_property
+    def explore(self) -> pd.DataFrame:
+        """:func:`skillpaper.exploration.exploration_table` of :attr:`visits`."""
+        from .exploration import exploration_table, trial_rooms
+
+        r = self.results
+        rooms = trial_rooms(r.config, r.trials, seed=r.seed)
+        return exploration_table(self.visits, rooms, r.methods)
 
 
 def _variant(runs: BookRuns, name: str, **changes):
@@ -1085,6 +1096,12 @@ def _facts(runs: BookRuns, card: pd.DataFrame) -> dict[str, Fact]:
     put("n_partly", counts[PARTLY])
     put("n_not", counts[NOT_REPRODUCED])
     put("n_construction", counts[BY_CONSTRUCTION])
+    other = _variant(runs, "intrinsic", skill_source="other_goal")
+    put("other_first", float(other.trial_curves("steps")[0, :, 0].mean()), "{:.1f}")
+    put("other_steps", _mean_steps(other), "{:.1f}")
+    dense = runs.sweep("sensitivity").ordering("mean_steps").set_index("label")
+    put("obst_proposed_60", float(dense.loc["n_obstacles=60", "proposed"]), "{:.1f}")
+    put("obst_options_60", float(dense.loc["n_obstacles=60", "options"]), "{:.1f}")
     dev = _variant(runs, "sensitivity", skill_execution="until_deviation")
     last = dev.steps[dev.index("proposed")][:, :, -1]
     put("dev_stuck", int((last == dev.config.max_steps).sum()))
