@@ -1276,23 +1276,27 @@ def _chapter_link(stem: str, linked: Iterable[str], anchor: str | None = None) -
 
 
 def to_markdown(card: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
-    """The scorecard as a Markdown (MyST) pipe table: #, claim (source; our reading, if any),
-    what the paper says, what we find, the mark (:func:`mark_html`) and the chapter that
-    shows it (a link when the chapter is in ``linked``). Rows that cannot be reproduced by
-    construction are numbered apart (C1, C2, ...), after the claims."""
+    """The scorecard as a Markdown (MyST) pipe table of five columns: #, the claim with its
+    source (a link to the chapter that shows it when the chapter is in ``linked``), what the
+    paper says (and, in italics, which part of the claim is our reading), what we find, and
+    the mark (:func:`mark_html`). Rows that cannot be reproduced by construction are
+    numbered apart (C1, C2, ...), after the claims."""
     linked = tuple(linked)
-    head = "| # | Claim | Paper says | We find | Mark | Shown in |\n|---|---|---|---|---|---|\n"
+    head = "| # | Claim | The paper says | We find | Mark |\n|---|---|---|---|---|\n"
     decided = card[card["mark"] != BY_CONSTRUCTION]
     apart = card[card["mark"] == BY_CONSTRUCTION]
     lines = []
     for prefix, part in (("", decided), ("C", apart)):
         for i, r in enumerate(part.itertuples(index=False), start=1):
-            claim = f"{_cell(r.claim)} ({_cell(r.source)})"
+            title = _cell(r.claim)
+            if r.chapter in linked:
+                title = f"[{title}]({r.chapter}.ipynb)"
+            says = _cell(r.paper_says)
             if r.reading:
-                claim += f"; *our reading: {_cell(r.reading)}*"
+                says += f"; *our reading: {_cell(r.reading)}*"
             lines.append(
-                f"| {prefix}{i} | {claim} | {_cell(r.paper_says)} | {_cell(r.we_find)} | "
-                f"{mark_html(r.mark, r.key)} | {_chapter_link(r.chapter, linked)} |"
+                f"| {prefix}{i} | {title} ({_cell(r.source)}) | {says} | {_cell(r.we_find)} | "
+                f"{mark_html(r.mark, r.key)} |"
             )
     return head + "\n".join(lines) + "\n"
 

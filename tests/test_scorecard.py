@@ -251,16 +251,16 @@ def test_counts_and_markdown():
     text = sc.to_markdown(card)
     lines = text.strip().splitlines()
     assert len(lines) == 2 + len(card)
-    assert all(line.count(" | ") == 5 for line in lines[2:])  # no stray pipes in cells
+    assert all(line.count(" | ") == 4 for line in lines[2:])  # no stray pipes in cells
     assert lines[-1].startswith("| C1 |")  # counted apart, after the claims
-    assert "[Main results](main_results.ipynb)" in text
-    assert "[The affine invariant feature](invariant_feature.ipynb)" in text
+    assert "](main_results.ipynb) (Sec. IV-B" in text
+    assert "[Affinely related paths have equal M](invariant_feature.ipynb)" in text
     # every mark is an icon, a colour and a word, naming its row
     for r in card.itertuples():
         assert sc.mark_html(r.mark, r.key) in text
     assert 'data-claim="printed_sign"' in text and "⊘" in text
     unlinked = sc.to_markdown(card, linked=())
-    assert "](" not in unlinked and "Main results" in unlinked
+    assert "](" not in unlinked and "Affinely related paths" in unlinked
 
 
 def test_a_finding_is_one_registered_function():

@@ -105,9 +105,10 @@ _SPEC = re.compile(r"SPEC §(\d+)")
 
 
 def link_spec(lines: list[str]) -> list[str]:
-    """Turn "SPEC §n" into ``:ref:`SPEC §n <spec-n>``` outside ``literals`` and literal
-    blocks (the lines after one ending in ``::``, indented deeper than it)."""
-    out, literal = [], None
+    """Turn "SPEC §n" into ``:ref:`SPEC §n <spec-n>``` outside ``literals`` (which may run
+    over a line break) and literal blocks (the lines after one ending in ``::``, indented
+    deeper than it)."""
+    out, literal, inside = [], None, False
     for line in lines:
         if literal is not None:
             if line.strip() and _indent(line) <= literal:
@@ -115,11 +116,14 @@ def link_spec(lines: list[str]) -> list[str]:
             else:
                 out.append(line)
                 continue
+        if not line.strip():
+            inside = False
         parts = line.split("``")
-        for i in range(0, len(parts), 2):
+        for i in range(1 if inside else 0, len(parts), 2):
             parts[i] = _SPEC.sub(
                 lambda m: f":ref:`SPEC §{m.group(1)} <spec-{m.group(1)}>`", parts[i]
             )
+        inside = inside != (len(parts) % 2 == 0)
         line = "``".join(parts)
         out.append(line)
         if line.rstrip().endswith("::"):

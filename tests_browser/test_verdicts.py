@@ -1,0 +1,124 @@
+"""The built book says one thing about each claim (run after ``jupyter-book build``).
+
+Every mark of the scorecard is glued into the pages as a span naming its claim
+(``<span class="sp-mark" data-claim="...">``) and every number quoted on more than one page as a
+span naming it (``<span class="sp-fact" data-fact="...">``), both from
+:func:`skillpaper.scorecard.book_verdict`. This reads every page of ``_build/html`` (no browser
+needed) and checks that a claim's mark and a shared number read the same wherever they
+appear, that the introduction's counts are those of its own scorecard table, that the
+introduction has its summary and both tables, and that the prose shows no p-value as 0.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+HTML = Path(os.environ.get("SKILLPAPER_HTML", ROOT / "_build" / "html"))
+
+pytestmark = pytest.mark.skipif(not HTML.is_dir(), reason="the book is not built (_build/html)")
+
+
+def _pages() -> list[Path]:
+    skip = {"search.html", "genindex.html", "py-modindex.html", "index.html"}
+    return sorted(
+        p
+        for p in HTML.rglob("*.html")
+        if p.name not in skip
+        and not any(part.startswith("_") for part in p.relative_to(HTML).parts)
+    )
+
+
+def _soup(path: Path):
+    from bs4 import BeautifulSoup
+
+    return BeautifulSoup(path.read_text(encoding="utf-8"), "html.parser")
+
+
+def _page(name: str) -> Path:
+    hits = [p for p in _pages() if p.name == name]
+    assert hits, f"{name} is not in the built book"
+    return hits[0]
+
+
+def _main(soup):
+    return soup.find("main") or soup
+
+
+@pytest.fixture(scope="module")
+def spans():
+    """(kind, key) -> {text: [pages]} over the whole book."""
+    seen = defaultdict(lambda: defaultdict(list))
+    for page in _pages():
+        main = _main(_soup(page))
+        for s in main.select("span.sp-mark[data-claim]"):
+            seen["mark", s["data-claim"]][s.get_text(" ", strip=True)].append(page.name)
+        for s in main.select("span.sp-fact[data-fact]"):
+            seen["fact", s["data-fact"]][s.get_text(" ", strip=True)].append(page.name)
+    return seen
+
+
+def test_the_pages_quote_the_verdict(spans):
+    pages = {p for texts in spans.values() for ps in texts.values() for p in ps}
+    assert {"intro.html", "main_results.html", "discussion.html"} <= pages
+    assert sum(1 for kind, _ in spans if kind == "mark") >= 15
+
+
+def test_a_claim_has_one_mark_and_a_number_one_value_everywhere(spans):
+    bad = {key: dict(texts) for key, texts in spans.items() if len(texts) > 1}
+    assert not bad, f"read differently on different pages: {bad}"
+
+
+def test_intro_counts_are_its_scorecard(spans):
+    soup = _main(_soup(_page("intro.html")))
+    table = soup.find(id="sec-scorecard") or soup.find(id="scorecard")
+    assert table is not None, "the introduction has no scorecard section"
+    card = table.find_next("table")
+    marks = [s.get_text(" ", strip=True) for s in card.select("span.sp-mark[data-claim]")]
+    words = [re.sub(r"^\W+\s*", "", m) for m in marks]
+    fact = {key: next(iter(texts)) for (kind, key), texts in spans.items() if kind == "fact"}
+    assert int(fact["n_reproduced"]) == words.count("reproduced")
+    assert int(fact["n_partly"]) == words.count("partly")
+    assert int(fact["n_not"]) == words.count("not reproduced")
+    assert int(fact["n_construction"]) == words.count("cannot be reproduced")
+    assert int(fact["n_claims"]) == len(words) - words.count("cannot be reproduced")
+    keys = [s["data-claim"] for s in card.select("span.sp-mark[data-claim]")]
+    assert len(keys) == len(set(keys)), "a claim has two rows"
+
+
+def test_intro_has_the_summary_and_both_tables():
+    soup = _main(_soup(_page("intro.html")))
+    summary = soup.find(id="intro-summary") or soup.find(id="the-verdict-in-one-screen")
+    assert summary is not None, "no one-screen summary"
+    assert summary.find_next("img") is not None, "the summary has no Fig. 10 replica"
+    findings = soup.find(id="sec-findings") or soup.find(
+        id="what-we-found-that-the-paper-does-not-say"
+    )
+    assert findings is not None, "no table of findings"
+    rows = findings.find_next("table").select("tbody tr")
+    assert len(rows) >= 5 and all(r.find("a") for r in rows), "findings need a link each"
+
+
+def test_no_p_value_is_printed_as_zero():
+    zero = re.compile(r"(?<![\w])p\s*[=<]\s*0\.0+(e[+-]?0+)?\b(?![.\d])|\b0\.0e\+00\b")
+    for page in _pages():
+        text = _main(_soup(page)).get_text(" ")
+        hit = zero.search(text)
+        assert not hit, f"{page.name}: {text[max(0, hit.start() - 60) : hit.end() + 20]!r}"
+
+
+def test_spec_items_are_links_to_the_interpretations():
+    for page in _pages():
+        main = _main(_soup(page))
+        for a in main.find_all("a"):
+            a.decompose()
+        for code in main.find_all(["pre", "code"]):
+            code.decompose()
+        text = main.get_text(" ")
+        hit = re.search(r"SPEC §\d", text)
+        assert not hit, f"{page.name}: {text[max(0, hit.start() - 80) : hit.end() + 20]!r}"
