@@ -37,7 +37,7 @@ test: venv
 # The execution cache of jupyter-book is keyed by the notebooks' code only: when the
 # package's source changes, it is dropped so that no page shows results of older code.
 book: venv
-	@fp=$$(cat skillpaper/*.py | sha256sum | cut -c1-16); \
+	@fp=$$(find skillpaper -name "*.py" | LC_ALL=C sort | xargs cat | sha256sum | cut -c1-16); \
 	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
 		echo "package source changed: dropping the execution cache and the doctrees"; \
 		rm -rf _build/.jupyter_cache _build/.doctrees _build/jupyter_execute; \

@@ -4,7 +4,7 @@ Algorithm 1, eqs. (1)-(8)), written the way a careful researcher would without n
 What it shares with the package, and what it does not
     The room and the skills are the package's: the test room's ``Room.blocked`` and
     ``Room.range_sum`` (as Python lists) and the skills of
-    :func:`skillpaper.protocol.prepare_trial`. Everything a step does is written again here,
+    :func:`skillpaper.engine.protocol.prepare_trial`. Everything a step does is written again here,
     from SPEC: the dynamics and rewards (SPEC §1), soft-max selection with
     tau = 0.2 exp(-e/200) (Sec. IV-A, SPEC §7), the update of eq. (4), the feature vector xi
     (SPEC §2), the invariant feature M of eqs. (1)-(3) as a 2 x 2 closed form with the
@@ -23,7 +23,7 @@ import math
 import random
 
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import Trial
+from skillpaper.engine.protocol import Trial
 
 __all__ = [
     "REFERENCE_METHODS",
@@ -280,7 +280,7 @@ def run_reference(
     method: str, config: PaperConfig, trial: Trial, seed: int, experiment: int
 ) -> dict:
     """One experiment of ``method`` (``"q_learning"`` or ``"proposed"``) in ``trial``, the
-    counterpart of :func:`skillpaper.protocol.run_experiment` (per-episode lists).
+    counterpart of :func:`skillpaper.engine.protocol.run_experiment` (per-episode lists).
 
     The streams are :class:`random.Random` seeded by (seed, trial, experiment, purpose),
     independent of the engine's PCG64 streams."""

@@ -5,11 +5,11 @@ What is measured (one call of :func:`run_benchmark`, printed by :func:`format_re
     - Per environment step, single worker, for each method: the reference and the engine in
       ns per step and their ratio. Both are timed on whole experiments (300 episodes of
       Sec. IV-A) with the thread's CPU time, steps counted from the per-episode ``steps``
-      arrays the runs return; the engine through :func:`skillpaper.protocol.run_experiment`
-      on trials made by :func:`~skillpaper.protocol.prepare_trial` (trial preparation is
+      arrays the runs return; the engine through :func:`skillpaper.engine.protocol.run_experiment`
+      on trials made by :func:`~skillpaper.engine.protocol.prepare_trial` (trial preparation is
       timed separately). The options learner has no reference (the reference covers
       Q-learning and the proposed method).
-    - Workers: :func:`~skillpaper.protocol.run_protocol` (all three methods) on 1 and on 2
+    - Workers: :func:`~skillpaper.engine.protocol.run_protocol` (all three methods) on 1 and on 2
       workers, wall time; at the default size this is the full paper protocol
       (30 trials x 10 experiments x 300 episodes, Sec. IV-B).
     - numba: the first call in a fresh process with an empty ``NUMBA_CACHE_DIR`` (compile),
@@ -18,7 +18,7 @@ What is measured (one call of :func:`run_benchmark`, printed by :func:`format_re
       Q-learning; obstacles in proportion to the eligible cells; acquisition rooms R/3 as the
       nine-area rule of Fig. 8 demands).
     - Memory: in a subprocess, peak traced memory (:mod:`tracemalloc`) and peak RSS of the full
-      protocol, the in-memory size of its :class:`~skillpaper.protocol.Results` and of the
+      protocol, the in-memory size of its :class:`~skillpaper.engine.protocol.Results` and of the
       saved file.
     - The targets of the performance issue, each with pass or miss.
 Noise
@@ -48,8 +48,8 @@ from numba import njit
 from benchmarks.reference import run_reference
 from skillpaper import __version__
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import METHODS, prepare_trial, run_experiment, run_protocol
-from skillpaper.softmax import _softmax_sample
+from skillpaper.engine.protocol import METHODS, prepare_trial, run_experiment, run_protocol
+from skillpaper.engine.softmax import _softmax_sample
 
 __all__ = [
     "Preset",

@@ -1,11 +1,11 @@
 """skillpaper: a reproducible companion to Masuyama, Yamashita & Asama, "Selective
 Exploration Exploiting Skills in Hierarchical Reinforcement Learning Framework".
 
-The grid world with its sensors (:mod:`skillpaper.environment`), the affine invariant
-feature of eqs. (1)-(3) (:mod:`skillpaper.invariant_feature`), skills and options
-(:mod:`skillpaper.skills`, :mod:`skillpaper.options`), the three learners
-(:mod:`skillpaper.q_learning`, :mod:`skillpaper.options`, :mod:`skillpaper.proposed`) and
-the protocol of Sec. IV-B (:mod:`skillpaper.protocol`), shared cached runs
+The grid world with its sensors (:mod:`skillpaper.engine.environment`), the affine invariant
+feature of eqs. (1)-(3) (:mod:`skillpaper.engine.invariant_feature`), skills and options
+(:mod:`skillpaper.engine.skills`, :mod:`skillpaper.engine.options`), the three learners
+(:mod:`skillpaper.engine.q_learning`, :mod:`skillpaper.engine.options`, :mod:`skillpaper.engine.proposed`) and
+the protocol of Sec. IV-B (:mod:`skillpaper.engine.protocol`), shared cached runs
 (:mod:`skillpaper.cache`), config sweeps (``skillpaper.sweep``), statistics
 (:mod:`skillpaper.stats`) and the paper's figures (:mod:`skillpaper.figures`,
 :mod:`skillpaper.curves`).
@@ -20,12 +20,13 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 from .cache import cached_protocol
 from .config import CHOICES, PaperConfig
-from .environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
-from .invariant_feature import invariant_feature
-from .options import Options, build_options
-from .protocol import METHODS, Results, Trial, prepare_trial, run_experiment, run_protocol
+from .engine.environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
+from .engine.invariant_feature import invariant_feature
+from .engine.options import Options, build_options
+from .engine.protocol import METHODS, Trial, prepare_trial, run_experiment, run_protocol
+from .engine.skills import Skill, acquire_skill, feature_sequence
+from .results import Results
 from .scale import current_scale
-from .skills import Skill, acquire_skill, feature_sequence
 from .sweep import SweepResult, sweep  # note: shadows the module name skillpaper.sweep
 
 __all__ = [

@@ -2,7 +2,7 @@
 
 A run is keyed by everything that determines its bits: the config, the methods, the numbers
 of trials and experiments, the seed, the package version and a fingerprint of the engine's
-source code. The key is a SHA-256 of a
+source code (:func:`skillpaper.engine.code_fingerprint`). The key is a SHA-256 of a
 canonical JSON of those; the file name carries it. A file is written atomically (temporary
 file + rename, see :meth:`Results.save`), so an interrupted run leaves nothing behind; on
 read the stored header is compared with the request, and a file that does not match (stale,
@@ -14,7 +14,6 @@ root (found from this file), else in the current directory.
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os
@@ -23,7 +22,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .config import PaperConfig
-from .protocol import METHODS, Results, run_protocol
+from .engine import code_fingerprint
+from .engine.protocol import METHODS, run_protocol
+from .results import Results
 from .scale import Scale, current_scale
 
 __all__ = ["cache_dir", "cache_key", "cached_protocol", "load_matching"]
@@ -38,24 +39,6 @@ def cache_dir() -> Path:
     if (root / "pyproject.toml").exists():
         return root / ".skillpaper_cache"
     return Path.cwd() / ".skillpaper_cache"
-
-
-#: The modules whose code determines a run's bits: their source is part of the cache key, so
-#: a change to the engine never reuses a run computed by the old code.
-ENGINE_MODULES = (
-    "config", "environment", "invariant_feature", "softmax", "q_learning", "skills", "options",
-    "proposed", "protocol",
-)  # fmt: skip
-
-
-@functools.cache
-def code_fingerprint() -> str:
-    """SHA-256 (hex, 16 chars) of the source of :data:`ENGINE_MODULES`."""
-    here = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for name in ENGINE_MODULES:
-        digest.update((here / f"{name}.py").read_bytes())
-    return digest.hexdigest()[:16]
 
 
 def _request(config, methods, trials, experiments, seed) -> dict:

@@ -36,8 +36,9 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .config import PaperConfig, field_doc, field_names
-from .export import atomic_write, export_results, new_file_mode, write_results
-from .protocol import METHODS, Results, run_protocol
+from .engine.protocol import METHODS, run_protocol
+from .export import export_results, write_results
+from .results import Results, atomic_write, new_file_mode
 from .scale import SCALES, Scale, current_scale
 
 __all__ = [
@@ -217,7 +218,7 @@ def _draw(number: int, results_fn: Callable[[], Results], seed: int = 0, trial: 
         return _as_figure(func(results_fn(), **kwargs))
     kwargs = {}
     if "trial" in params or "skill" in params:
-        from .protocol import prepare_trial
+        from .engine.protocol import prepare_trial
 
         drawn = prepare_trial(PaperConfig(), seed, trial)
         kwargs = {"trial": drawn} if "trial" in params else {"skill": drawn.skills[0]}

@@ -1,6 +1,6 @@
 """Learning curves of Sec. IV-B: Figs. 9, 10 and 11.
 
-One function per figure of the paper, each taking a :class:`skillpaper.protocol.Results`
+One function per figure of the paper, each taking a :class:`skillpaper.results.Results`
 (arrays ``[method, trial, experiment, episode]``) and returning a
 :class:`matplotlib.figure.Figure` with a title, labelled axes and a legend. The axes are the
 paper's: "Elapsed time step" against "Episode" (Figs. 9-10), "Intrinsic reward per one
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from .protocol import Results
+from .results import Results
 from .stats import METHOD_LABELS, bootstrap_band
 
 __all__ = ["METHOD_COLORS", "METHOD_LABELS", "figure_9", "figure_10", "figure_11"]

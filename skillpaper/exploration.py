@@ -13,10 +13,10 @@ Array conventions
     ``visits[method, trial, experiment, state, action]`` (int64) from
     :func:`experiment_visits`; :func:`visit_counts` sums the experiment axis,
     ``[method, trial, state, action]``. States are the flat indices of
-    :class:`skillpaper.environment.Room` (``y * width + x``), actions 0..3 = up, right,
+    :class:`skillpaper.engine.environment.Room` (``y * width + x``), actions 0..3 = up, right,
     down, left.
 
-The runs are those of :func:`skillpaper.protocol.run_protocol` for the same config, seed
+The runs are those of :func:`skillpaper.engine.protocol.run_protocol` for the same config, seed
 and sizes (same streams, SPEC §8 [choice]): the counts add up to its steps, and they do
 not depend on the number of worker threads. A run of ``episodes = e`` is the first e
 episodes of a longer one (the learning streams are consumed episode by episode), so the
@@ -31,8 +31,15 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .config import PaperConfig
-from .environment import Room
-from .protocol import METHODS, Trial, check_run, prepare_trial, prepare_trials, run_experiment
+from .engine.environment import Room
+from .engine.protocol import (
+    METHODS,
+    Trial,
+    check_run,
+    prepare_trial,
+    prepare_trials,
+    run_experiment,
+)
 
 __all__ = [
     "DIAGONAL_BAND",
@@ -55,7 +62,7 @@ DIAGONAL_BAND = 2
 
 
 def _setup(config, methods, trials, experiments, seed, workers, episodes):
-    """The checks of :func:`skillpaper.protocol.run_protocol`; ``episodes`` overrides
+    """The checks of :func:`skillpaper.engine.protocol.run_protocol`; ``episodes`` overrides
     ``config.episodes``."""
     config, methods, _, _, _, workers = check_run(
         config, methods, trials, experiments, seed, workers
@@ -99,7 +106,7 @@ def experiment_visits(
 ) -> np.ndarray:
     """Actions taken in each state by each learning run of the protocol of Sec. IV-B.
 
-    Parameters as :func:`skillpaper.protocol.run_protocol` (``workers`` threads, ``None``:
+    Parameters as :func:`skillpaper.engine.protocol.run_protocol` (``workers`` threads, ``None``:
     every core); ``episodes`` overrides ``config.episodes`` (the counts of the first
     ``episodes`` episodes).
 
@@ -131,7 +138,7 @@ def visit_counts(
 
 def trial_rooms(config: PaperConfig | None = None, trials: int = 30, seed: int = 0) -> list[Room]:
     """The test rooms of trials ``0..trials-1`` (only the layout stream is drawn, so the
-    rooms are those of :func:`skillpaper.protocol.prepare_trial`)."""
+    rooms are those of :func:`skillpaper.engine.protocol.prepare_trial`)."""
     config = PaperConfig() if config is None else config
     return [prepare_trial(config, seed, t, with_skills=False).room for t in range(trials)]
 

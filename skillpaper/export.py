@@ -2,38 +2,35 @@
 
 :func:`export_results` writes the two tables the book's Data chapter offers for download and
 ``skillpaper reproduce`` writes beside its figures: every episode of every experiment
-(:meth:`Results.to_frame <skillpaper.protocol.Results.to_frame>`, Parquet) and a trial's curve
+(:meth:`Results.to_frame <skillpaper.results.Results.to_frame>`, Parquet) and a trial's curve
 per method, the mean of its experiments (:func:`trial_means_frame`, CSV). Every file is
-written to a temporary file beside its target and renamed (:func:`atomic_write`), so an
+written to a temporary file beside its target and renamed
+(:func:`skillpaper.results.atomic_write`), so an
 interrupted write leaves no partial file behind.
 
-Array conventions (as in :class:`skillpaper.protocol.Results`):
+Array conventions (as in :class:`skillpaper.results.Results`):
 ``results.steps[method, trial, experiment, episode]``;
 ``results.trial_curves(name)[method, trial, episode]``.
 """
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .protocol import Results, new_file_mode
+from .results import METRICS as RESULT_METRICS
+from .results import Results, atomic_write
 
 __all__ = [
     "METRICS",
     "trial_means_frame",
     "export_results",
     "write_results",
-    "atomic_write",
-    "new_file_mode",
 ]
 
-#: Metrics of :class:`~skillpaper.protocol.Results`, in column order.
-METRICS = ("steps", "returns", "collisions", "intrinsic", "executions")
+#: Metrics of :class:`~skillpaper.results.Results`, in column order.
+METRICS = RESULT_METRICS
 
 
 def trial_means_frame(results: Results):
@@ -56,22 +53,6 @@ def trial_means_frame(results: Results):
         frame[name] = results.trial_curves(name).reshape(-1)
     frame["shortest_path"] = np.asarray(results.shortest_path, dtype=np.int32)[idx[1]]
     return frame
-
-
-@contextlib.contextmanager
-def atomic_write(path: Path):
-    """Yield a temporary path beside ``path``; rename it to ``path`` only on success (with
-    the mode of :func:`new_file_mode`), else remove it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, new_file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _write_parquet(results: Results, path: Path) -> None:

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from .environment import ACTION_DELTAS, ACTION_NAMES, Room
+from .engine.environment import ACTION_DELTAS, ACTION_NAMES, Room
 
 __all__ = [
     "OBSTACLE_COLOR",
@@ -68,7 +68,7 @@ def _new_axes(ax, figsize=(5.0, 5.0)):
 
 def _path_cells(room: Room, path) -> np.ndarray:
     """Cells (x, y) of ``path``: a :class:`skillpaper.paths.GridPath`, a
-    :class:`skillpaper.skills.Skill` (its actions walked from the room's start), an array of
+    :class:`skillpaper.engine.skills.Skill` (its actions walked from the room's start), an array of
     flat states (1-D) or of cells (``(n, 2)``)."""
     if hasattr(path, "cells"):
         return np.asarray(path.cells)
@@ -235,7 +235,7 @@ def sensor_table(room: Room, path, origin=None, metric: str = "euclidean"):
     the sensor range, SPEC §2) and xi_2 (their sum). A :class:`pandas.DataFrame`."""
     import pandas as pd
 
-    from .skills import feature_sequence
+    from .engine.skills import feature_sequence
 
     cells = _path_cells(room, path)
     states = [room.state(x, y) for x, y in cells]
@@ -281,7 +281,7 @@ def plot_sensors(table, title: str = "Sensor readings along the path"):
 # ---------------------------------------------------------------------------------------
 def _xi_panel(ax, paths_styles, which: int, ylabel: str):
     """xi_1 or xi_2 against t, each path's half-point split (SPEC §3) marked."""
-    from .invariant_feature import half_split
+    from .engine.invariant_feature import half_split
 
     for p, style in paths_styles:
         xi = p.xi
@@ -411,7 +411,7 @@ def _default_trial(trial):
     if trial is not None:
         return trial
     from .config import PaperConfig
-    from .protocol import prepare_trial
+    from .engine.protocol import prepare_trial
 
     return prepare_trial(PaperConfig(), 0, 0)
 

@@ -24,8 +24,8 @@ import numpy as np
 from gymnasium import spaces
 
 from .config import PaperConfig
-from .environment import ACTION_NAMES, Room, _reward, generate_room, reward_params
-from .protocol import prepare_trial
+from .engine.environment import ACTION_NAMES, Room, _reward, generate_room, reward_params
+from .engine.protocol import prepare_trial
 
 __all__ = ["ENV_ID", "SelectiveExplorationGridEnv", "render_room"]
 
@@ -64,12 +64,12 @@ class SelectiveExplorationGridEnv(gym.Env):
         Cell (1, 1) of the current layout.
     Layout
         With ``layout_seed=None`` the obstacles are drawn (uniformly, without replacement,
-        :func:`~skillpaper.environment.generate_room`) from the environment's generator at
+        :func:`~skillpaper.engine.environment.generate_room`) from the environment's generator at
         the first ``reset`` and at every ``reset(seed=...)``; a ``reset()`` without a seed
         keeps the room, so successive episodes are episodes of one trial (Sec. IV-B). With
         an integer ``layout_seed`` the room is fixed: it is the test room of trial ``trial``
-        of :func:`~skillpaper.protocol.run_protocol` with master seed ``layout_seed``
-        (bit for bit, as :func:`~skillpaper.protocol.prepare_trial` draws it).
+        of :func:`~skillpaper.engine.protocol.run_protocol` with master seed ``layout_seed``
+        (bit for bit, as :func:`~skillpaper.engine.protocol.prepare_trial` draws it).
     Reward
         Sec. IV-A: +5 at the destination, -1 for a collision with a wall or obstacle, -0.1
         for each action, combined by ``config.reward_rule`` (``"additive"``: every action

@@ -3,7 +3,7 @@
 The paper shows the affine invariant feature M of eqs. (1)-(3) on hand-made paths in a grid
 world with obstacles, but gives neither the rooms nor the paths. This module builds paths in
 the spirit of the two figures, from the same rules as every learner (``Room.step`` for the
-moves, :func:`skillpaper.skills.feature_sequence` for xi, :func:`invariant_feature` for M).
+moves, :func:`skillpaper.engine.skills.feature_sequence` for xi, :func:`invariant_feature` for M).
 
 Fig. 3, "symmetric trajectories" (the red and the blue path)
     Both paths start at the same cell ``FIG3_START`` in open space and are mirror images of
@@ -25,7 +25,7 @@ Fig. 4, "asymmetric trajectories" (the "walk around" paths)
     path of Fig. 3. :func:`figure_4_relations` tests the paper's two inequalities, and
     :func:`figure_4_sweep` re-tests them over many variants of the loops.
 
-Every path runs in a room of the package (:class:`skillpaper.environment.Room`) and never
+Every path runs in a room of the package (:class:`skillpaper.engine.environment.Room`) and never
 collides: a collision would leave the agent in place and is rejected when a path is built.
 """
 
@@ -36,9 +36,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .environment import DOWN, LEFT, RIGHT, UP, Room, generate_room
-from .invariant_feature import half_split, invariant_feature
-from .skills import feature_sequence
+from .engine.environment import DOWN, LEFT, RIGHT, UP, Room, generate_room
+from .engine.invariant_feature import half_split, invariant_feature
+from .engine.skills import feature_sequence
 
 __all__ = [
     "PAPER_M",

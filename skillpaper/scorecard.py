@@ -20,7 +20,7 @@ Rows (the functions that make them)
                               state-action space than Q-learning and options.
 
 The statistics come from :mod:`skillpaper.stats` (the paired unit is the trial, SPEC §8); the
-arrays follow :class:`skillpaper.protocol.Results` (``[method, trial, experiment, episode]``).
+arrays follow :class:`skillpaper.results.Results` (``[method, trial, experiment, episode]``).
 """
 
 from __future__ import annotations
@@ -615,7 +615,7 @@ def scorecard(
 ) -> pd.DataFrame:
     """The scorecard: one row per checkable claim, columns :data:`COLUMNS`.
 
-    ``results`` is a :class:`skillpaper.protocol.Results` with all three methods;
+    ``results`` is a :class:`skillpaper.results.Results` with all three methods;
     ``feature_values`` the M1..M4 of the constructed Figs. 3-4 paths (rows omitted if None)
     and ``feature_sweep`` optionally :func:`skillpaper.paths.figure_4_sweep` (see
     :func:`feature_rows`); ``visited`` optionally a :func:`skillpaper.sweep.visited_fraction`
@@ -672,9 +672,9 @@ def singular_skills(config, trials: int, seed: int = 0) -> tuple[int, int]:
     """How many of the skills of ``trials`` trials have a singular Sigma_a + Sigma_b (eq. (1))
     along their acquisition walk: ``(singular, total)``. Singular means the smallest
     eigenvalue is at most ``config.pinv_rcond`` times the largest, the pseudo-inverse's cut-off
-    (SPEC §3 [choice]); the skills are those of :func:`skillpaper.protocol.prepare_trial`."""
-    from .invariant_feature import half_split
-    from .protocol import prepare_trial
+    (SPEC §3 [choice]); the skills are those of :func:`skillpaper.engine.protocol.prepare_trial`."""
+    from .engine.invariant_feature import half_split
+    from .engine.protocol import prepare_trial
 
     singular = total = 0
     for t in range(trials):

@@ -8,7 +8,7 @@ episodes, where a trial's curve is the mean of its experiments. As secondary sta
 adds the mean over the last 50 episodes, the episodes needed to come within 10% of the
 trial's shortest path, bootstrap 95% CIs and effect sizes.
 
-Array conventions (as in :class:`skillpaper.protocol.Results`):
+Array conventions (as in :class:`skillpaper.results.Results`):
     ``results.steps[method, trial, experiment, episode]``;
     ``results.trial_curves(name)[method, trial, episode]`` (mean over experiments);
     every per-trial statistic here has shape ``[method, trial]``.
@@ -25,7 +25,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-from .protocol import METHODS, Results
+from .engine.protocol import METHODS
+from .results import Results
 
 __all__ = [
     "STATISTICS",

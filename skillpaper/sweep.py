@@ -1,8 +1,8 @@
 """Sweeps: the protocol of Sec. IV-B over many config variants, cached, resumable, scalable.
 
-:func:`sweep` runs :func:`~skillpaper.protocol.run_protocol` once per variant of a grid of
+:func:`sweep` runs :func:`~skillpaper.engine.protocol.run_protocol` once per variant of a grid of
 config changes and returns a :class:`SweepResult`: a tidy table of per-trial statistics with
-the varied fields as columns, plus each variant's full :class:`~skillpaper.protocol.Results`.
+the varied fields as columns, plus each variant's full :class:`~skillpaper.results.Results`.
 The ablation and sensitivity chapters of the book are built on it::
 
     from skillpaper.sweep import sweep
@@ -49,7 +49,8 @@ import numpy as np
 
 from .cache import _request, cache_dir, cache_key, load_matching
 from .config import PaperConfig
-from .protocol import METHODS, Results, run_protocol
+from .engine.protocol import METHODS, run_protocol
+from .results import Results
 from .scale import Scale, current_scale
 
 __all__ = [

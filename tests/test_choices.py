@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from skillpaper import PaperConfig, prepare_trial, run_experiment
-from skillpaper.invariant_feature import PINV, half_split
-from skillpaper.proposed import PARTIAL_SEQUENCE, PARTIAL_ZERO, _skill_update
-from skillpaper.skills import feature_sequence
+from skillpaper.engine.invariant_feature import PINV, half_split
+from skillpaper.engine.proposed import PARTIAL_SEQUENCE, PARTIAL_ZERO, _skill_update
+from skillpaper.engine.skills import feature_sequence
 
 READINGS = [[0.0, 4.0], [1.0, 3.0], [2.0, 4.0], [2.0, 2.0], [3.0, 4.0]]  # k = 4 actions
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from skillpaper import DOWN, LEFT, RIGHT, UP, PaperConfig, Room, generate_room
-from skillpaper.environment import _reward, reward_params
-from skillpaper.protocol import prepare_trial, run_experiment
+from skillpaper.engine.environment import _reward, reward_params
+from skillpaper.engine.protocol import prepare_trial, run_experiment
 
 DELTAS = {UP: (0, 1), RIGHT: (1, 0), DOWN: (0, -1), LEFT: (-1, 0)}
 

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from skillpaper import DOWN, LEFT, RIGHT, UP, Room
-from skillpaper.environment import _reward, reward_params
-from skillpaper.invariant_feature import PINV
-from skillpaper.options import TERM_AREA_EXIT, TERM_AREA_OR_GOAL, _options_experiment
-from skillpaper.proposed import _intrinsic_reward, _proposed_experiment, _skill_update
-from skillpaper.q_learning import _q_update
-from skillpaper.softmax import _softmax_sample, softmax_probabilities, temperature
+from skillpaper.engine.environment import _reward, reward_params
+from skillpaper.engine.invariant_feature import PINV
+from skillpaper.engine.options import TERM_AREA_EXIT, TERM_AREA_OR_GOAL, _options_experiment
+from skillpaper.engine.proposed import _intrinsic_reward, _proposed_experiment, _skill_update
+from skillpaper.engine.q_learning import _q_update
+from skillpaper.engine.softmax import _softmax_sample, softmax_probabilities, temperature
 
 REWARDS = reward_params(-0.1, -1.0, 5.0, "additive")
 

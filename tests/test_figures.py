@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from skillpaper import PaperConfig, Room, invariant_feature, prepare_trial
 from skillpaper import figures as F
 from skillpaper import paths as P
-from skillpaper.environment import LEFT
+from skillpaper.engine.environment import LEFT
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from skillpaper import DOWN, LEFT, RIGHT, UP, PaperConfig, prepare_trial
-from skillpaper.environment import _reward, reward_params
+from skillpaper.engine.environment import _reward, reward_params
 from skillpaper.gym_env import ENV_ID, SelectiveExplorationGridEnv, render_room
 
 

@@ -13,8 +13,8 @@ from hypothesis.extra import numpy as hnp
 from scipy.spatial.distance import mahalanobis
 
 from skillpaper import generate_room, invariant_feature
-from skillpaper.invariant_feature import half_split
-from skillpaper.skills import feature_sequence
+from skillpaper.engine.invariant_feature import half_split
+from skillpaper.engine.skills import feature_sequence
 
 
 def parts(xi, split):

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from skillpaper import PaperConfig, Skill, Trial, build_options, generate_room, invariant_feature
-from skillpaper.environment import _reward, reward_params
-from skillpaper.options import TERM_AREA_OR_GOAL
-from skillpaper.protocol import (
+from skillpaper.engine.environment import _reward, reward_params
+from skillpaper.engine.options import TERM_AREA_OR_GOAL
+from skillpaper.engine.protocol import (
     _ACTION_STREAM,
     _LEARNING,
     _SKILL_STREAM,
@@ -21,8 +21,8 @@ from skillpaper.protocol import (
     run_experiment,
     stream,
 )
-from skillpaper.skills import feature_sequence
-from skillpaper.softmax import softmax_probabilities
+from skillpaper.engine.skills import feature_sequence
+from skillpaper.engine.softmax import softmax_probabilities
 
 SEED = 0
 

@@ -22,8 +22,8 @@ from scipy import stats
 
 from benchmarks import reference as ref  # the repository root is on pythonpath (pyproject)
 from skillpaper import PaperConfig, invariant_feature, prepare_trial, run_experiment
-from skillpaper.environment import _reward, reward_params
-from skillpaper.softmax import softmax_probabilities  # noqa: E402
+from skillpaper.engine.environment import _reward, reward_params
+from skillpaper.engine.softmax import softmax_probabilities  # noqa: E402
 
 #: Experiments per implementation in the distribution tests.
 N_EXPERIMENTS = 20
@@ -124,7 +124,7 @@ def test_temperature(config):
 
 @pytest.mark.parametrize("mode", ["pinv", "ridge"])
 def test_invariant_feature_matches_the_engine(mode):
-    """The 2 x 2 closed form against skillpaper.invariant_feature: random sequences, and
+    """The 2 x 2 closed form against skillpaper.engine.invariant_feature: random sequences, and
     grid-like ones (integer xi_2, repeated readings) where Sigma_a + Sigma_b is singular."""
     rng = np.random.default_rng(5)
     cases = [rng.normal(size=(n, 2)) for n in (3, 4, 7, 12)]

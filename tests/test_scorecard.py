@@ -8,7 +8,8 @@ import pytest
 
 from skillpaper import scorecard as sc
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import METHODS, Results
+from skillpaper.engine.protocol import METHODS
+from skillpaper.results import Results
 from skillpaper.stats import claim_checks
 
 EPISODES = 300

@@ -11,7 +11,8 @@ import pytest
 from scipy import stats as sps
 
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import METHODS, Results
+from skillpaper.engine.protocol import METHODS
+from skillpaper.results import Results
 from skillpaper.stats import (
     bootstrap_band,
     bootstrap_ci,

@@ -9,7 +9,7 @@ import pytest
 from scipy import stats
 
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import run_protocol
+from skillpaper.engine.protocol import run_protocol
 from skillpaper.sweep import expand_grid, run_variant, sweep, variant_label
 
 # The module itself (the package may export the function under the same name).

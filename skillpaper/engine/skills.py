@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .config import PaperConfig
+from ..config import PaperConfig
 from .environment import Room, _odometer, generate_room, metric_code, reward_params
 from .invariant_feature import half_split, invariant_feature
 from .q_learning import _greedy_policy, _greedy_rollout, _q_learning_episode
