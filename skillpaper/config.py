@@ -223,8 +223,11 @@ class PaperConfig:
 
     def tau(self, episode: int) -> float:
         """Softmax temperature of episode ``episode`` (0-based index in the run),
-        tau = tau0 * exp(-e / tau_decay), Sec. IV-A."""
-        return self.tau0 * math.exp(-(episode + self.tau_episode_origin) / self.tau_decay)
+        tau = tau0 * exp(-e / tau_decay), Sec. IV-A (computed by the engine's one
+        implementation, :func:`skillpaper.engine.softmax.temperature`)."""
+        from .engine.softmax import temperature
+
+        return temperature(int(episode), self.tau0, self.tau_decay, self.tau_episode_origin)
 
 
 def field_names() -> list[str]:

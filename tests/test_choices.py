@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from skillpaper import PaperConfig, prepare_trial, run_experiment
-from skillpaper.engine.invariant_feature import PINV, half_split
-from skillpaper.engine.proposed import PARTIAL_SEQUENCE, PARTIAL_ZERO, _skill_update
+from skillpaper.engine.invariant_feature import half_split
+from skillpaper.engine.proposed import _execution_reward
+from skillpaper.engine.records import PARTIAL_SEQUENCE, PARTIAL_ZERO, SkillRule
 from skillpaper.engine.skills import feature_sequence
 
 READINGS = [[0.0, 4.0], [1.0, 3.0], [2.0, 4.0], [2.0, 2.0], [3.0, 4.0]]  # k = 4 actions
@@ -27,13 +28,11 @@ def hand_M(readings, split):
 
 
 def update(split_rule, partial_rule, complete, m_skill=1.5):
-    xi_buf = np.array(READINGS)
-    QL = np.ones((4, 1))
-    Q = np.zeros((4, 4))
-    return _skill_update(
-        QL, 0, 0, 4, 0.0, 1, Q, xi_buf, m_skill, 0.2, 0.95, 2.0, 10.0, True, True, PINV, 1e-3,
-        1e-10, split_rule, partial_rule, complete,
-    )  # fmt: skip
+    """r_int of an execution of 4 steps with READINGS, by the kernel of the skill update."""
+    rule = SkillRule.from_config(PaperConfig())._replace(
+        split_rule=split_rule, partial_rule=partial_rule
+    )
+    return _execution_reward(np.array(READINGS), 4, m_skill, rule, complete)
 
 
 def test_half_split_rules():

@@ -5,19 +5,39 @@ soft-max selection all of them use. Each kernel is called exactly as the learner
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from skillpaper import DOWN, LEFT, RIGHT, UP, Room
+from skillpaper import DOWN, LEFT, RIGHT, UP, PaperConfig, Room
 from skillpaper.engine.environment import _reward, reward_params
-from skillpaper.engine.invariant_feature import PINV
-from skillpaper.engine.options import TERM_AREA_EXIT, TERM_AREA_OR_GOAL, _options_experiment
-from skillpaper.engine.proposed import _intrinsic_reward, _proposed_experiment, _skill_update
+from skillpaper.engine.options import _options_experiment
+from skillpaper.engine.proposed import (
+    _execution_reward,
+    _intrinsic_reward,
+    _proposed_experiment,
+    _skill_update,
+)
 from skillpaper.engine.q_learning import _q_update
+from skillpaper.engine.records import (
+    TERM_AREA_EXIT,
+    TERM_AREA_OR_GOAL,
+    EpisodeLog,
+    Grid,
+    OptionTable,
+    Schedule,
+    SkillRule,
+    SkillTable,
+    new_control,
+)
 from skillpaper.engine.softmax import _softmax_sample, softmax_probabilities, temperature
 
 REWARDS = reward_params(-0.1, -1.0, 5.0, "additive")
+#: The paper's rule and schedule, changed by field name in each test.
+PAPER = PaperConfig()
+RULE = SkillRule.from_config(PAPER)
+SCHEDULE = Schedule.from_config(PAPER)
 
 
 def softmax_choice(values, tau, u):
@@ -99,10 +119,10 @@ def test_one_update_of_eq5(extrinsic, bootstrap):
     QL = np.full((10, 3), 1.0)
     Q = np.zeros((10, 4))
     Q[7] = [0.3, 0.5, -0.2, 0.1]
-    r_int = _skill_update(
-        QL, 2, 1, 4, R, 7, Q, xi_buf, m_skill, alpha, gamma, r_p, rho,
-        extrinsic, bootstrap, PINV, 1e-3, 1e-10, 0, 0, True,
-    )  # fmt: skip
+    rule = RULE._replace(r_p=r_p, rho=rho, use_extrinsic=extrinsic, use_bootstrap=bootstrap)
+    schedule = SCHEDULE._replace(alpha=alpha, gamma=gamma)
+    r_int = _execution_reward(xi_buf, 4, m_skill, rule, True)
+    _skill_update(QL, Q, 2, 1, 4, R, r_int, 7, rule, schedule)
     M = hand_M(readings, split=2)  # SPEC §3: Xi_a = the first floor(4/2) readings
     expected_rint = r_p * math.exp(-abs(M - m_skill) / rho)  # eq. (7)
     target = expected_rint + (R if extrinsic else 0.0) + (gamma**4 * 0.5 if bootstrap else 0.0)
@@ -118,10 +138,8 @@ def test_eq5_after_one_step_has_no_intrinsic_reward():
     Q = np.zeros((4, 4))
     Q[3] = [0.0, 0.2, 0.0, 0.0]
     xi_buf = np.array([[0.0, 4.0], [1.0, 3.0]])
-    r_int = _skill_update(
-        QL, 0, 0, 1, -1.1, 3, Q, xi_buf, 2.0, 0.2, 0.95, 2.0, 10.0, True, True, PINV, 1e-3, 1e-10,
-        0, 0, True,
-    )  # fmt: skip
+    r_int = _execution_reward(xi_buf, 1, 2.0, RULE, True)
+    _skill_update(QL, Q, 0, 0, 1, -1.1, r_int, 3, RULE, SCHEDULE)
     assert r_int == 0.0
     assert QL[0, 0] == pytest.approx(0.8 + 0.2 * (-1.1 + 0.95 * 0.2))
 
@@ -131,27 +149,20 @@ def run_proposed(
     room, skills, skill_M, rng_action, rng_skill, *, episodes=1, max_steps=3, beta=0.5,
     gamma=0.95, tau0=0.2, qlam_init=1.0, alpha=0.2,
 ):  # fmt: skip
-    """One call of the Algorithm 1 kernel with the arguments the protocol passes."""
-    lengths = np.array([len(s) for s in skills], dtype=np.int64)
-    actions = np.zeros((len(skills), lengths.max()), dtype=np.int64)
-    for i, s in enumerate(skills):
-        actions[i, : len(s)] = s
-    out = {
-        "steps": np.zeros(episodes, np.int32),
-        "returns": np.zeros(episodes),
-        "collisions": np.zeros(episodes, np.int32),
-        "intrinsic": np.full(episodes, np.nan),
-        "executions": np.zeros(episodes, np.int32),
-        "visits": np.zeros((room.blocked.size, 4), np.int64),
-    }
+    """One call of the Algorithm 1 kernel, with records built by field name."""
+    table = SkillTable.from_skills(
+        [SimpleNamespace(actions=a, M=m) for a, m in zip(skills, skill_M, strict=True)]
+    )
+    grid = Grid.from_room(room, PAPER)
+    schedule = SCHEDULE._replace(
+        episodes=episodes, max_steps=max_steps, alpha=alpha, gamma=gamma, tau0=tau0
+    )
+    rule = RULE._replace(beta=beta, qlam_init=qlam_init)
+    log = EpisodeLog.allocate(episodes, room.blocked.size)
+    out = log._asdict()
     out["Q"], out["QL"] = _proposed_experiment(
-        room.blocked, room.width, room.start_state, room.goal_state, REWARDS, room.range_sum,
-        episodes, max_steps, alpha, gamma, tau0, 200.0, 0, beta, 10.0, 2.0, qlam_init,
-        True, True, 0, 0, PINV, 1e-3, 1e-10, 0, 0, 0, actions, lengths,
-        np.asarray(skill_M, dtype=np.float64), rng_action, rng_skill,
-        out["steps"], out["returns"], out["collisions"], out["intrinsic"], out["executions"],
-        out["visits"],
-    )  # fmt: skip
+        grid, schedule, rule, table, rng_action, rng_skill, log, new_control()
+    )
     return out
 
 
@@ -243,18 +254,16 @@ def test_bias_of_eq8_decides_a_forced_choice(drawn_room):
 # --- the options kernel: one intra-option update, one interruption -------------------------
 def run_options(room, opt_action, area, local_goal, termination, rng, *, episodes=1,
                 max_steps=3, tau0=1e-6, alpha=0.2, gamma=0.95):  # fmt: skip
-    out = {
-        "steps": np.zeros(episodes, np.int32),
-        "returns": np.zeros(episodes),
-        "collisions": np.zeros(episodes, np.int32),
-        "option_steps": np.zeros(episodes, np.int32),
-        "visits": np.zeros((room.blocked.size, 4), np.int64),
-    }
-    out["Q"] = _options_experiment(
-        room.blocked, room.width, room.start_state, room.goal_state, REWARDS, episodes,
-        max_steps, alpha, gamma, tau0, 200.0, 0, opt_action, area, local_goal, termination,
-        rng, out["steps"], out["returns"], out["collisions"], out["option_steps"], out["visits"],
-    )  # fmt: skip
+    grid = Grid.from_room(room, PAPER)
+    schedule = SCHEDULE._replace(
+        episodes=episodes, max_steps=max_steps, alpha=alpha, gamma=gamma, tau0=tau0
+    )
+    options = OptionTable(action=opt_action, area=area, local_goal=local_goal,
+                          termination=termination)  # fmt: skip
+    log = EpisodeLog.allocate(episodes, room.blocked.size)
+    out = log._asdict()
+    out["Q"] = _options_experiment(grid, schedule, options, rng, log, new_control())
+    out["option_steps"] = out["executions"]
     return out
 
 

@@ -12,7 +12,6 @@ import pytest
 
 from skillpaper import PaperConfig, Skill, Trial, build_options, generate_room, invariant_feature
 from skillpaper.engine.environment import _reward, reward_params
-from skillpaper.engine.options import TERM_AREA_OR_GOAL
 from skillpaper.engine.protocol import (
     _ACTION_STREAM,
     _LEARNING,
@@ -21,6 +20,7 @@ from skillpaper.engine.protocol import (
     run_experiment,
     stream,
 )
+from skillpaper.engine.records import TERM_AREA_OR_GOAL
 from skillpaper.engine.skills import feature_sequence
 from skillpaper.engine.softmax import softmax_probabilities
 

@@ -35,6 +35,8 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
+from .records import METRIC_MANHATTAN, REWARD_ADDITIVE, kernel_code
+
 __all__ = [
     "UP",
     "RIGHT",
@@ -50,9 +52,6 @@ UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
 ACTION_NAMES = ("up", "right", "down", "left")
 #: (dx, dy) of each action.
 ACTION_DELTAS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
-
-REWARD_ADDITIVE, REWARD_EXCLUSIVE = 0, 1
-METRIC_EUCLIDEAN, METRIC_MANHATTAN = 0, 1
 
 
 # ---------------------------------------------------------------------------------------
@@ -137,18 +136,8 @@ def _range_sum_table(blocked, width, sensor_range):
 
 def reward_params(step_reward: float, collision_reward: float, goal_reward: float, rule: str):
     """Pack the reward settings for the kernels: ``[step, collision, goal, rule_code]``."""
-    codes = {"additive": REWARD_ADDITIVE, "exclusive": REWARD_EXCLUSIVE}
-    if rule not in codes:
-        raise ValueError(f"reward_rule={rule!r} is not one of {tuple(codes)}")
-    return np.array([step_reward, collision_reward, goal_reward, codes[rule]], dtype=np.float64)
-
-
-def metric_code(metric: str) -> int:
-    """Kernel code of an odometer metric name."""
-    codes = {"euclidean": METRIC_EUCLIDEAN, "manhattan": METRIC_MANHATTAN}
-    if metric not in codes:
-        raise ValueError(f"odometer_metric={metric!r} is not one of {tuple(codes)}")
-    return codes[metric]
+    code = kernel_code("reward_rule", rule)
+    return np.array([step_reward, collision_reward, goal_reward, code], dtype=np.float64)
 
 
 # ---------------------------------------------------------------------------------------
@@ -247,7 +236,10 @@ class Room:
         """Feature vector xi = [xi_1; xi_2] at state ``s`` (Sec. IV-A)."""
         origin = self.start_state if origin is None else origin
         return np.array(
-            [_odometer(int(s), int(origin), self.width, metric_code(metric)), self.range_sum[s]]
+            [
+                _odometer(int(s), int(origin), self.width, kernel_code("odometer_metric", metric)),
+                self.range_sum[s],
+            ]
         )
 
     def walk(self, actions, metric: str = "euclidean") -> tuple[np.ndarray, np.ndarray]:

@@ -23,15 +23,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["invariant_feature", "half_split", "SINGULAR_MODES", "SPLIT_RULES"]
+from .records import PINV, RIDGE, SPLIT_CEIL, kernel_code
 
-PINV, RIDGE = 0, 1
-SINGULAR_MODES = {"pinv": PINV, "ridge": RIDGE}
-
-SPLIT_FLOOR, SPLIT_CEIL = 0, 1
-#: Readings of Xi_a for n = T + 1 readings: ``"floor"`` the first floor(T/2) (SPEC §3
-#: default), ``"ceil"`` the first n - floor(T/2), so that Xi_a is the longer part.
-SPLIT_RULES = {"floor": SPLIT_FLOOR, "ceil": SPLIT_CEIL}
+__all__ = ["invariant_feature", "half_split"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -47,9 +41,7 @@ def half_split(n: int, rule: str = "floor") -> int:
 
     ``rule="floor"`` (default): the first floor((n - 1)/2); ``"ceil"``: the mirror split,
     Xi_b gets floor((n - 1)/2). Either way both parts are non-empty for n >= 3."""
-    if rule not in SPLIT_RULES:
-        raise ValueError(f"feature_split={rule!r} is not one of {tuple(SPLIT_RULES)}")
-    return int(_half_split(int(n), SPLIT_RULES[rule]))
+    return int(_half_split(int(n), kernel_code("feature_split", rule)))
 
 
 @njit(cache=True, nogil=True)
@@ -167,10 +159,7 @@ def invariant_feature(
         split = max(half_split(n), 1)
     if not 1 <= split <= n - 1:
         raise ValueError(f"split={split} must be in [1, {n - 1}] for n={n} readings")
-    if singular_handling not in SINGULAR_MODES:
-        raise ValueError(
-            f"singular_handling={singular_handling!r} is not one of {tuple(SINGULAR_MODES)}"
-        )
+    mode = kernel_code("singular_handling", singular_handling)
     if not ridge_eps > 0:
         raise ValueError(f"ridge_eps={ridge_eps!r} must be > 0")
     return float(
@@ -178,7 +167,7 @@ def invariant_feature(
             np.ascontiguousarray(arr),
             n,
             int(split),
-            SINGULAR_MODES[singular_handling],
+            mode,
             float(ridge_eps),
             float(rcond),
         )

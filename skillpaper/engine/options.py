@@ -35,12 +35,11 @@ import numpy as np
 from numba import njit
 
 from .environment import Room, _move, _reward
+from .q_learning import _td_update
+from .records import EPISODES_DONE, STOP, TERM_AREA_OR_GOAL, OptionTable, kernel_code
 from .softmax import _softmax_sample, _temperature
 
 __all__ = ["Options", "build_options"]
-
-TERM_AREA_OR_GOAL, TERM_AREA_EXIT = 0, 1
-TERMINATION_CODES = {"area_or_goal": TERM_AREA_OR_GOAL, "area_exit": TERM_AREA_EXIT}
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +65,11 @@ class Options:
         """``int64[n_states, n_policies]``: :attr:`action` transposed, C-contiguous."""
         return np.ascontiguousarray(self.action.T)
 
+    @cached_property
+    def table(self) -> OptionTable:
+        """The options as the kernel takes them (:class:`~skillpaper.engine.records.OptionTable`)."""
+        return OptionTable.from_options(self)
+
     @property
     def n_policies(self) -> int:
         """Options per area (the number of acquisition policies)."""
@@ -84,10 +88,7 @@ def build_options(
 
     ``policies``: greedy policies over the flat states of an acquisition room of interior
     size ``area_size`` (width ``area_size + 2``)."""
-    if termination not in TERMINATION_CODES:
-        raise ValueError(
-            f"option_termination={termination!r} is not one of {tuple(TERMINATION_CODES)}"
-        )
+    code = kernel_code("option_termination", termination)
     if room.size != 3 * area_size:
         raise ValueError(f"room size {room.size} is not 3 x area size {area_size} (Fig. 8)")
     w, aw = room.width, area_size + 2
@@ -105,7 +106,7 @@ def build_options(
             local_goal[s] = lx == area_size and ly == area_size
             for k, p in enumerate(policies):
                 action[k, s] = p[ly * aw + lx]
-    return Options(action, area, local_goal, TERMINATION_CODES[termination])
+    return Options(action, area, local_goal, code)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -135,41 +136,26 @@ def _terminates(s_from, s2, area, local_goal, termination):
 
 
 @njit(cache=True, nogil=True)
-def _options_experiment(
-    blocked,
-    width,
-    start,
-    goal,
-    rewards,
-    episodes,
-    max_steps,
-    alpha,
-    gamma,
-    tau0,
-    tau_decay,
-    tau_origin,
-    opt_action,
-    area,
-    local_goal,
-    termination,
-    rng,
-    steps,
-    returns,
-    collisions,
-    option_steps,
-    visits,
-):
-    """One experiment of the options learner; per-episode results into the output arrays.
-
-    ``opt_action[s, k]`` is the action of option k of the area of s (the transpose of
-    :attr:`Options.action`, for locality); ``option_steps[e]``: primitive steps taken inside
-    options; ``visits[s, a]`` accumulates the primitive actions taken in each state."""
+def _options_experiment(grid, schedule, options, rng, log, control):
+    """One experiment of the options learner in ``grid``; per-episode results into ``log``
+    (``log.executions[e]``: primitive steps taken inside options; ``log.visits``
+    accumulates the primitive actions taken in each state). ``options`` is an
+    :class:`~skillpaper.engine.records.OptionTable`; ``control``: see
+    :mod:`skillpaper.engine.records`. Returns Q over the 4 primitives and the options."""
+    blocked, width, goal, rewards = grid.blocked, grid.width, grid.goal, grid.rewards
+    opt_action, area, local_goal = options.action, options.area, options.local_goal
+    termination = options.termination
+    alpha, gamma = schedule.alpha, schedule.gamma
+    max_steps = schedule.max_steps
+    visits = log.visits
     n_pol = opt_action.shape[1]
     Q = np.zeros((blocked.size, 4 + n_pol))
     buf = np.empty(4 + n_pol)
-    for e in range(episodes):
-        tau = _temperature(e, tau0, tau_decay, tau_origin)
-        s = start
+    for e in range(schedule.episodes):
+        if control[STOP] != 0:
+            break
+        tau = _temperature(e, schedule)
+        s = grid.start
         current = -1  # running option index (4 + k), -1: none
         ret = 0.0
         coll = 0
@@ -202,7 +188,7 @@ def _options_experiment(
             n_av2 = _n_available(s2, local_goal, n_pol, termination)
             best2 = _max_available(Q, s2, n_av2)
             # === intra-option learning: the primitive (beta = 1, eq. (4)) === #
-            Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * (r + gamma * best2)
+            _td_update(Q, s, a, r, best2, alpha, gamma)
             # === ... and every available option consistent with a === #
             if n_av > 4:
                 beta_o = _terminates(s, s2, area, local_goal, termination)
@@ -213,7 +199,7 @@ def _options_experiment(
                             u = best2
                         else:
                             u = Q[s2, o]
-                        Q[s, o] = (1.0 - alpha) * Q[s, o] + alpha * (r + gamma * u)
+                        _td_update(Q, s, o, r, u, alpha, gamma)
             if current >= 0 and _terminates(s, s2, area, local_goal, termination):
                 current = -1
             ret += r
@@ -225,8 +211,9 @@ def _options_experiment(
             s = s2
             if s == goal:
                 break
-        steps[e] = t
-        returns[e] = ret
-        collisions[e] = coll
-        option_steps[e] = in_opt
+        log.steps[e] = t
+        log.returns[e] = ret
+        log.collisions[e] = coll
+        log.executions[e] = in_opt
+        control[EPISODES_DONE] += 1
     return Q

@@ -43,14 +43,15 @@ from numba import njit
 from .environment import _move, _odometer, _reward
 from .invariant_feature import _half_split, _invariant_feature
 from .q_learning import _max4, _q_update
+from .records import (
+    EPISODES_DONE,
+    ORIGIN_EPISODE,
+    ORIGIN_SKILL,
+    PARTIAL_SEQUENCE,
+    STOP,
+    UNTIL_DEVIATION,
+)
 from .softmax import _softmax_sample, _temperature
-
-ORIGIN_EPISODE, ORIGIN_SKILL = 0, 1
-ORIGIN_CODES = {"episode_start": ORIGIN_EPISODE, "skill_start": ORIGIN_SKILL}
-FIXED_LENGTH, UNTIL_DEVIATION = 0, 1
-EXECUTION_CODES = {"fixed_length": FIXED_LENGTH, "until_deviation": UNTIL_DEVIATION}
-PARTIAL_SEQUENCE, PARTIAL_ZERO = 0, 1
-PARTIAL_CODES = {"partial": PARTIAL_SEQUENCE, "zero": PARTIAL_ZERO}
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -60,102 +61,57 @@ def _intrinsic_reward(M, M_skill, r_p, rho):
 
 
 @njit(cache=True, nogil=True)
-def _skill_update(
-    QL,
-    s_skill,
-    lam,
-    k,
-    R,
-    s2,
-    Q,
-    xi_buf,
-    M_skill,
-    alpha,
-    gamma,
-    r_p,
-    rho,
-    use_extrinsic,
-    use_bootstrap,
-    singular_mode,
-    ridge_eps,
-    rcond,
-    split_rule,
-    partial_rule,
-    complete,
-):
-    """Update of eq. (5) after k >= 1 steps of skill ``lam`` begun in ``s_skill``; returns
-    r_int. ``xi_buf[:k + 1]`` holds the readings of the execution; ``complete`` is False for
-    an execution cut short (its r_int follows ``partial_rule``, SPEC §6)."""
+def _execution_reward(xi_buf, k, M_skill, rule, complete):
+    """r_int of an execution of k >= 1 steps whose k + 1 readings are ``xi_buf[:k + 1]``:
+    eq. (7) of M (eqs. (1)-(3), the half point by ``rule.split_rule``, SPEC §3) when both
+    halves are non-empty and the execution is ``complete`` or ``rule.partial_rule`` is
+    ``"partial"``; else 0 (SPEC §6)."""
     n = k + 1
-    split = _half_split(n, split_rule)  # SPEC §3: default Xi_a = the first floor(k/2) readings
-    if 1 <= split <= n - 1 and (complete or partial_rule == PARTIAL_SEQUENCE):
-        M = _invariant_feature(xi_buf, n, split, singular_mode, ridge_eps, rcond)  # (1)-(3)
-        r_int = _intrinsic_reward(M, M_skill, r_p, rho)  # eq. (7)
-    else:
-        r_int = 0.0
-    target = r_int
-    if use_extrinsic:
-        target += R  # R_Lambda of eq. (6)
-    if use_bootstrap:
-        target += gamma**k * _max4(Q, s2)
-    QL[s_skill, lam] = (1.0 - alpha) * QL[s_skill, lam] + alpha * target  # eq. (5)
-    return r_int
+    split = _half_split(n, rule.split_rule)  # SPEC §3: default Xi_a = the first floor(k/2)
+    if 1 <= split <= n - 1 and (complete or rule.partial_rule == PARTIAL_SEQUENCE):
+        M = _invariant_feature(xi_buf, n, split, rule.singular_mode, rule.ridge_eps, rule.rcond)
+        return _intrinsic_reward(M, M_skill, rule.r_p, rule.rho)  # eq. (7)
+    return 0.0
 
 
 @njit(cache=True, nogil=True)
-def _proposed_experiment(
-    blocked,
-    width,
-    start,
-    goal,
-    rewards,
-    range_sum,
-    episodes,
-    max_steps,
-    alpha,
-    gamma,
-    tau0,
-    tau_decay,
-    tau_origin,
-    beta,
-    rho,
-    r_p,
-    qlam_init,
-    use_extrinsic,
-    use_bootstrap,
-    odo_origin,
-    odo_metric,
-    singular_mode,
-    ridge_eps,
-    rcond,
-    split_rule,
-    exec_rule,
-    partial_rule,
-    skill_actions,
-    skill_len,
-    skill_M,
-    rng_action,
-    rng_skill,
-    steps,
-    returns,
-    collisions,
-    rint_mean,
-    executions,
-    visits,
-):
-    """One experiment of Algorithm 1; per-episode results into the output arrays.
+def _skill_update(QL, Q, s_skill, lam, k, R, r_int, s2, rule, schedule):
+    """Update of eq. (5) of Q_Lambda(s_skill, lam) after k >= 1 steps ending in ``s2``,
+    with R_Lambda = ``R`` (eq. (6)) and ``r_int`` (eq. (7)); the ablation switches of
+    ``rule`` drop R_Lambda or the bootstrap term."""
+    target = r_int
+    if rule.use_extrinsic:
+        target += R  # R_Lambda of eq. (6)
+    if rule.use_bootstrap:
+        target += schedule.gamma**k * _max4(Q, s2)
+    QL[s_skill, lam] = (1.0 - schedule.alpha) * QL[s_skill, lam] + schedule.alpha * target  # (5)
 
-    ``skill_actions[k, :skill_len[k]]`` is A_Lambda of skill k, ``skill_M[k]`` its M_Lambda.
-    ``rint_mean[e]`` is NaN in an episode without a skill update; ``visits[s, a]``
-    accumulates the actions taken in each state."""
+
+@njit(cache=True, nogil=True)
+def _proposed_experiment(grid, schedule, rule, skills, rng_action, rng_skill, log, control):
+    """One experiment of Algorithm 1 in ``grid``; per-episode results into ``log``.
+
+    ``skills`` is a :class:`~skillpaper.engine.records.SkillTable` (``actions[k,
+    :lengths[k]]`` is A_Lambda of skill k, ``M[k]`` its M_Lambda), ``rule`` a
+    :class:`~skillpaper.engine.records.SkillRule`. ``log.intrinsic[e]`` is NaN in an
+    episode without a skill update; ``log.visits`` accumulates the actions taken in each
+    state; ``control``: see :mod:`skillpaper.engine.records`. Returns (Q, Q_Lambda)."""
+    blocked, width, goal, rewards = grid.blocked, grid.width, grid.goal, grid.rewards
+    range_sum, start = grid.range_sum, grid.start
+    alpha, gamma, max_steps = schedule.alpha, schedule.gamma, schedule.max_steps
+    beta, odo_origin, odo_metric = rule.beta, rule.odo_origin, rule.odo_metric
+    skill_actions, skill_len, skill_M = skills.actions, skills.lengths, skills.M
+    visits = log.visits
     n_skills = skill_len.shape[0]
     Q = np.zeros((blocked.size, 4))  # initially Q = 0 (Sec. IV-A)
-    QL = np.full((blocked.size, n_skills), qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
+    QL = np.full((blocked.size, n_skills), rule.qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
     qb = np.empty((1, 4))  # the biased row of eq. (8)
     buf = np.empty(max(4, n_skills))
     xi_buf = np.empty((skill_len.max() + 1, 2))
-    for e in range(episodes):
-        tau = _temperature(e, tau0, tau_decay, tau_origin)
+    for e in range(schedule.episodes):
+        if control[STOP] != 0:
+            break
+        tau = _temperature(e, schedule)
         # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
         s = start
         lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), buf)
@@ -191,36 +147,20 @@ def _proposed_experiment(
             ret += r
             coll += collided
             t += 1
-            # --- if t_Lambda = T_Lambda (or s' is the destination): update Q_Lambda by (5) ---
+            # --- if t_Lambda = T_Lambda (or s' is the destination, or the skill was left
+            # under until_deviation): update Q_Lambda by (5), then select the next skill;
+            # at the step limit, Algorithm 1's end-of-episode update of an execution cut
+            # short (no next skill) ---
             complete = k == skill_len[lam]
-            if complete or done or (exec_rule == UNTIL_DEVIATION and a != a_lam):
-                rsum += _skill_update(
-                    QL,
-                    s_skill,
-                    lam,
-                    k,
-                    R,
-                    s2,
-                    Q,
-                    xi_buf,
-                    skill_M[lam],
-                    alpha,
-                    gamma,
-                    r_p,
-                    rho,
-                    use_extrinsic,
-                    use_bootstrap,
-                    singular_mode,
-                    ridge_eps,
-                    rcond,
-                    split_rule,
-                    partial_rule,
-                    complete,
-                )
+            ends = complete or done or (rule.exec_rule == UNTIL_DEVIATION and a != a_lam)
+            if ends or t == max_steps:
+                r_int = _execution_reward(xi_buf, k, skill_M[lam], rule, complete)
+                _skill_update(QL, Q, s_skill, lam, k, R, r_int, s2, rule, schedule)  # (5)
+                rsum += r_int
                 nexec += 1
                 k = 0
                 R = 0.0
-                if not done:
+                if ends and not done:
                     # select next skill Lambda' using Q_Lambda(s', .)
                     lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), buf)
                     s_skill = s2
@@ -231,35 +171,10 @@ def _proposed_experiment(
             s = s2
             if done:
                 break
-        # --- end of episode: update Q_Lambda(s_Lambda, Lambda) by (5) if cut short ---
-        if k > 0:
-            rsum += _skill_update(
-                QL,
-                s_skill,
-                lam,
-                k,
-                R,
-                s,
-                Q,
-                xi_buf,
-                skill_M[lam],
-                alpha,
-                gamma,
-                r_p,
-                rho,
-                use_extrinsic,
-                use_bootstrap,
-                singular_mode,
-                ridge_eps,
-                rcond,
-                split_rule,
-                partial_rule,
-                False,
-            )
-            nexec += 1
-        steps[e] = t
-        returns[e] = ret
-        collisions[e] = coll
-        executions[e] = nexec
-        rint_mean[e] = rsum / nexec if nexec > 0 else np.nan
+        log.steps[e] = t
+        log.returns[e] = ret
+        log.collisions[e] = coll
+        log.executions[e] = nexec
+        log.intrinsic[e] = rsum / nexec if nexec > 0 else np.nan
+        control[EPISODES_DONE] += 1
     return Q, QL

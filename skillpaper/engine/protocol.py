@@ -25,11 +25,11 @@ import numpy as np
 
 from ..config import PaperConfig
 from ..results import DTYPES, METRICS, Results
-from .environment import Room, generate_room, metric_code, reward_params
-from .invariant_feature import SINGULAR_MODES, SPLIT_RULES
+from .environment import Room, generate_room
 from .options import Options, _options_experiment, build_options
-from .proposed import EXECUTION_CODES, ORIGIN_CODES, PARTIAL_CODES, _proposed_experiment
+from .proposed import _proposed_experiment
 from .q_learning import _q_learning_experiment
+from .records import EpisodeLog, Grid, Schedule, SkillRule, SkillTable, new_control
 from .skills import Skill, acquire_skill, random_skill
 
 __all__ = [
@@ -83,16 +83,10 @@ class Trial:
     options: Options | None = None
 
     @cached_property
-    def skill_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The skills in kernel form, built once: ``actions[k, :lengths[k]]`` is A_Lambda of
-        skill k (int64, zero-padded), ``lengths[k]`` its T_Lambda, ``M[k]`` its M_Lambda."""
-        tmax = max(sk.length for sk in self.skills)
-        actions = np.zeros((len(self.skills), tmax), dtype=np.int64)
-        for i, sk in enumerate(self.skills):
-            actions[i, : sk.length] = sk.actions
-        lengths = np.array([sk.length for sk in self.skills], dtype=np.int64)
-        M = np.array([sk.M for sk in self.skills], dtype=np.float64)
-        return actions, lengths, M
+    def skill_table(self) -> SkillTable:
+        """The skills in kernel form (:class:`~skillpaper.engine.records.SkillTable`), built
+        once."""
+        return SkillTable.from_skills(self.skills)
 
     @property
     def shortest_path(self) -> int:
@@ -139,7 +133,12 @@ def _check_method(method: str) -> None:
 
 
 def run_experiment(
-    method: str, config: PaperConfig, trial: Trial, seed: int, experiment: int
+    method: str,
+    config: PaperConfig,
+    trial: Trial,
+    seed: int,
+    experiment: int,
+    control: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """One experiment (``config.episodes`` episodes) of ``method`` in ``trial``.
 
@@ -148,56 +147,39 @@ def run_experiment(
     ``executions`` (skill executions for ``"proposed"``, steps inside options for
     ``"options"``, 0 for ``"q_learning"``), ``visits`` (int64 ``[state, action]``: how often
     each primitive action was taken in each state over the experiment), plus the learned
-    ``Q``.
+    ``Q`` (and ``Q_skill`` for ``"proposed"``).
+
+    ``control`` (default: a fresh zero array) is the kernel's ``int64[2]`` control array,
+    see :mod:`skillpaper.engine.records`: a non-zero ``control[0]`` stops the experiment
+    before its next episode (the arrays keep their initial values from there on),
+    ``control[1]`` counts the episodes completed.
     """
     _check_method(method)
     seed = _check_seed(seed)
     experiment = _check_index("experiment", experiment)
-    c = config
     room = trial.room
-    n = c.episodes
-    out = {
-        "steps": np.zeros(n, dtype=np.int32),
-        "returns": np.zeros(n, dtype=np.float64),
-        "collisions": np.zeros(n, dtype=np.int32),
-        "intrinsic": np.full(n, np.nan, dtype=np.float64),
-        "executions": np.zeros(n, dtype=np.int32),
-        "visits": np.zeros((room.blocked.size, 4), dtype=np.int64),
-    }
-    rewards = reward_params(c.step_reward, c.collision_reward, c.goal_reward, c.reward_rule)
+    log = EpisodeLog.allocate(config.episodes, room.blocked.size)
+    grid = Grid.from_room(room, config)
+    schedule = Schedule.from_config(config)
+    control = new_control() if control is None else control
     rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
-    common = (room.blocked, room.width, room.start_state, room.goal_state, rewards)
-    sched = (c.alpha, c.gamma, c.tau0, c.tau_decay, c.tau_episode_origin)
+    out = log._asdict()
     if method == "q_learning":
-        out["Q"] = _q_learning_experiment(
-            *common, n, c.max_steps, *sched, rng_action,
-            out["steps"], out["returns"], out["collisions"], out["visits"],
-        )  # fmt: skip
+        out["Q"] = _q_learning_experiment(grid, schedule, rng_action, log, control)
     elif method == "options":
-        opts = trial.options
-        if opts is None:
+        if trial.options is None:
             raise ValueError("this trial was prepared without options (with_skills=False)")
         out["Q"] = _options_experiment(
-            *common, n, c.max_steps, *sched, opts.by_state, opts.area, opts.local_goal,
-            opts.termination, rng_action, out["steps"], out["returns"], out["collisions"],
-            out["executions"], out["visits"],
-        )  # fmt: skip
+            grid, schedule, trial.options.table, rng_action, log, control
+        )
     else:
         if not trial.skills:
             raise ValueError("the proposed method needs skills: n_skills must be >= 1")
-        actions, lengths, skill_M = trial.skill_table
+        rule = SkillRule.from_config(config)
         rng_skill = stream(seed, trial.index, _LEARNING, experiment, _SKILL_STREAM)
         out["Q"], out["Q_skill"] = _proposed_experiment(
-            *common, room.range_sum, n, c.max_steps, *sched, c.beta, c.rho, c.r_p,
-            c.skill_value_init, c.skill_value_extrinsic, c.skill_value_bootstrap,
-            ORIGIN_CODES[c.odometer_origin], metric_code(c.odometer_metric),
-            SINGULAR_MODES[c.singular_handling], c.ridge_eps, c.pinv_rcond,
-            SPLIT_RULES[c.feature_split], EXECUTION_CODES[c.skill_execution],
-            PARTIAL_CODES[c.cut_short_intrinsic],
-            actions, lengths, skill_M, rng_action, rng_skill,
-            out["steps"], out["returns"], out["collisions"], out["intrinsic"],
-            out["executions"], out["visits"],
-        )  # fmt: skip
+            grid, schedule, rule, trial.skill_table, rng_action, rng_skill, log, control
+        )
     return out
 
 

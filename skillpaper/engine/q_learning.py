@@ -3,7 +3,8 @@
     Q(s, a) <- (1 - alpha) Q(s, a) + alpha (r_ext + gamma max_a' Q(s', a'))      eq. (4)
 
 The same update is the action-value law of the proposed method (Sec. III-A) and the
-primitive-action update of the options learner, so all three call :func:`_q_update`.
+primitive-action update of the options learner: all three call :func:`_td_update` (Q-learning
+and the proposed method through :func:`_q_update`).
 The destination's values are never updated and stay 0, which is the usual terminal value.
 """
 
@@ -13,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from .environment import _move, _reward
+from .records import EPISODES_DONE, STOP
 from .softmax import _softmax_sample, _temperature
 
 __all__ = ["greedy_policy", "greedy_rollout"]
@@ -29,70 +31,62 @@ def _max4(Q, s):
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _td_update(Q, s, a, r, v_next, alpha, gamma):
+    """The primitive update, eq. (4) with the value ``v_next`` of the next state:
+    Q(s, a) <- (1 - alpha) Q(s, a) + alpha (r + gamma v_next). The one implementation:
+    Q-learning and the proposed method pass max_a' Q(s', a') (:func:`_q_update`), the options
+    learner the max over the choices available in s' or an option's U(s', o)."""
+    Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * (r + gamma * v_next)  # eq. (4)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _q_update(Q, s, a, r, s2, alpha, gamma):
-    """One update of eq. (4)."""
-    Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * (r + gamma * _max4(Q, s2))  # eq. (4)
+    """One update of eq. (4): :func:`_td_update` with v_next = max_a' Q(s', a')."""
+    _td_update(Q, s, a, r, _max4(Q, s2), alpha, gamma)  # eq. (4)
 
 
 @njit(cache=True, nogil=True)
-def _q_learning_episode(
-    Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf, visits
-):
-    """One episode of Q-learning; returns (steps, extrinsic return, collisions).
+def _q_learning_episode(Q, grid, schedule, tau, rng, buf, visits):
+    """One episode of Q-learning in ``grid`` (a :class:`~skillpaper.engine.records.Grid`)
+    at temperature ``tau``; returns (steps, extrinsic return, collisions).
 
-    ``visits[s, a]`` counts the actions taken in each state."""
-    s = start
+    ``visits[s, a]`` counts the actions taken in each state; ``buf``: scratch of length 4."""
+    s = grid.start
     ret = 0.0
     collisions = 0
     t = 0
-    while t < max_steps:
+    while t < schedule.max_steps:
         a = _softmax_sample(Q, s, 4, tau, rng.random(), buf)
         visits[s, a] += 1
-        s2, collided = _move(blocked, s, a, width)
-        r = _reward(collided, s2 == goal, rewards)
-        _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)
+        s2, collided = _move(grid.blocked, s, a, grid.width)
+        r = _reward(collided, s2 == grid.goal, grid.rewards)
+        _q_update(Q, s, a, r, s2, schedule.alpha, schedule.gamma)  # eq. (4)
         ret += r
         collisions += collided
         t += 1
         s = s2
-        if s == goal:
+        if s == grid.goal:
             break
     return t, ret, collisions
 
 
 @njit(cache=True, nogil=True)
-def _q_learning_experiment(
-    blocked,
-    width,
-    start,
-    goal,
-    rewards,
-    episodes,
-    max_steps,
-    alpha,
-    gamma,
-    tau0,
-    tau_decay,
-    tau_origin,
-    rng,
-    steps,
-    returns,
-    collisions,
-    visits,
-):
-    """One experiment: ``episodes`` episodes from Q = 0, results into the per-episode arrays;
-    ``visits[s, a]`` (int64, n_states x 4) accumulates the actions taken in each state."""
-    Q = np.zeros((blocked.size, 4))
+def _q_learning_experiment(grid, schedule, rng, log, control):
+    """One experiment: ``schedule.episodes`` episodes from Q = 0 in ``grid``; per-episode
+    results into ``log`` (an :class:`~skillpaper.engine.records.EpisodeLog`; ``log.visits``
+    accumulates the actions taken in each state). ``control``: see
+    :mod:`skillpaper.engine.records` (stop flag, episodes completed). Returns Q."""
+    Q = np.zeros((grid.blocked.size, 4))
     buf = np.empty(4)
-    for e in range(episodes):
-        tau = _temperature(e, tau0, tau_decay, tau_origin)
-        n, ret, coll = _q_learning_episode(
-            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf,
-            visits,
-        )  # fmt: skip
-        steps[e] = n
-        returns[e] = ret
-        collisions[e] = coll
+    for e in range(schedule.episodes):
+        if control[STOP] != 0:
+            break
+        tau = _temperature(e, schedule)
+        n, ret, coll = _q_learning_episode(Q, grid, schedule, tau, rng, buf, log.visits)
+        log.steps[e] = n
+        log.returns[e] = ret
+        log.collisions[e] = coll
+        control[EPISODES_DONE] += 1
     return Q
 
 

@@ -20,9 +20,10 @@ import numpy as np
 from numba import njit
 
 from ..config import PaperConfig
-from .environment import Room, _odometer, generate_room, metric_code, reward_params
+from .environment import Room, _odometer, generate_room
 from .invariant_feature import half_split, invariant_feature
 from .q_learning import _greedy_policy, _greedy_rollout, _q_learning_episode
+from .records import Grid, Schedule, kernel_code
 from .softmax import _temperature
 
 __all__ = ["Skill", "acquire_skill", "feature_sequence", "MAX_ROOM_DRAWS"]
@@ -61,7 +62,7 @@ def feature_sequence(room: Room, states, metric: str = "euclidean", origin=None)
 
     ``origin`` is the odometer's origin state (default: the room's start)."""
     origin = room.start_state if origin is None else int(origin)
-    code = metric_code(metric)
+    code = kernel_code("odometer_metric", metric)
     return np.array(
         [[_odometer(int(s), origin, room.width, code), room.range_sum[int(s)]] for s in states],
         dtype=np.float64,
@@ -84,42 +85,28 @@ def skill_feature(room: Room, actions, config: PaperConfig) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _acquire_in_room(
-    blocked,
-    width,
-    start,
-    goal,
-    rewards,
-    max_steps,
-    alpha,
-    gamma,
-    tau0,
-    tau_decay,
-    tau_origin,
-    budget,
-    target_len,
-    rng,
-    actions,
-):
-    """Q-learning in one acquisition room until the greedy rollout is accepted.
+def _acquire_in_room(grid, schedule, target_len, rng, actions):
+    """Q-learning in one acquisition room (``grid``) for at most ``schedule.episodes``
+    episodes, until the greedy rollout is accepted.
 
     ``target_len`` > 0 demands a rollout of exactly that many moves (a shortest path).
-    Returns (episodes used, rollout length, accepted, greedy policy)."""
+    Returns (episodes used, rollout length, accepted, greedy policy); the rollout's actions
+    are written into ``actions``."""
+    blocked = grid.blocked
     Q = np.zeros((blocked.size, 4))
     buf = np.empty(4)
     visits = np.zeros((blocked.size, 4), dtype=np.int64)
     policy = np.zeros(blocked.size, dtype=np.int64)
-    for e in range(budget):
-        tau = _temperature(e, tau0, tau_decay, tau_origin)
-        _q_learning_episode(
-            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf,
-            visits,
-        )  # fmt: skip
+    for e in range(schedule.episodes):
+        tau = _temperature(e, schedule)
+        _q_learning_episode(Q, grid, schedule, tau, rng, buf, visits)
         policy = _greedy_policy(Q, blocked, rng)
-        n, ok = _greedy_rollout(policy, blocked, width, start, goal, blocked.size, actions)
+        n, ok = _greedy_rollout(
+            policy, blocked, grid.width, grid.start, grid.goal, blocked.size, actions
+        )
         if ok and (target_len <= 0 or n == target_len):
             return e + 1, n, True, policy
-    return budget, 0, False, policy
+    return schedule.episodes, 0, False, policy
 
 
 def acquire_skill(
@@ -129,9 +116,7 @@ def acquire_skill(
 
     ``goal`` defaults to (skill_room_size, skill_room_size); every random draw (rooms,
     softmax, tie-breaking) comes from ``rng``."""
-    rewards = reward_params(
-        config.step_reward, config.collision_reward, config.goal_reward, config.reward_rule
-    )
+    schedule = Schedule.from_config(config, episodes=config.skill_episodes)
     for _ in range(MAX_ROOM_DRAWS):
         room = generate_room(
             rng, config.skill_room_size, config.skill_room_obstacles, config.sensor_range, goal
@@ -139,10 +124,8 @@ def acquire_skill(
         target = room.shortest_path_length() if config.skill_acceptance == "shortest" else 0
         actions = np.zeros(room.blocked.size, dtype=np.int64)
         episodes, n, ok, policy = _acquire_in_room(
-            room.blocked, room.width, room.start_state, room.goal_state, rewards,
-            config.max_steps, config.alpha, config.gamma, config.tau0, config.tau_decay,
-            config.tau_episode_origin, config.skill_episodes, target, rng, actions,
-        )  # fmt: skip
+            Grid.from_room(room, config), schedule, target, rng, actions
+        )
         if ok:
             acts = actions[:n].copy()
             return Skill(

@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .records import Schedule
+
 __all__ = ["softmax_probabilities", "temperature"]
 
 
@@ -47,14 +49,31 @@ def _softmax_sample(table, row, n, tau, u, buf):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _temperature(e, tau0, tau_decay, origin):
-    """tau = tau0 * exp(-e / tau_decay), e the episode index counted from ``origin``."""
-    return tau0 * math.exp(-(e + origin) / tau_decay)
+def _temperature(e, schedule):
+    """The temperature of episode ``e`` (0-based) under ``schedule`` (a
+    :class:`~skillpaper.engine.records.Schedule`): tau = tau0 exp(-(e + origin) / tau_decay),
+    Sec. IV-A, with origin the index of the first episode (SPEC §7). The one implementation
+    of the schedule: the learners, the skill acquisition and :func:`temperature` call it."""
+    return schedule.tau0 * math.exp(-(e + schedule.tau_origin) / schedule.tau_decay)
+
+
+@njit(cache=True, nogil=True)
+def _temperatures(episodes, schedule, out):
+    for i in range(episodes.size):
+        out[i] = _temperature(episodes[i], schedule)
 
 
 def temperature(episode, tau0: float = 0.2, tau_decay: float = 200.0, origin: int = 0):
-    """Temperature schedule of Sec. IV-A, tau = 0.2 exp(-e/200), for an episode index or array."""
-    return tau0 * np.exp(-(np.asarray(episode) + origin) / tau_decay)
+    """Temperature schedule of Sec. IV-A, tau = tau0 exp(-(e + origin)/tau_decay) (0.2
+    exp(-e/200) in the paper), for an episode index (a float) or an array of them."""
+    e = np.asarray(episode)
+    if not np.issubdtype(e.dtype, np.integer):
+        raise ValueError(f"episode={episode!r} must be an integer or an array of integers")
+    sched = Schedule(0, 0, 0.0, 0.0, float(tau0), float(tau_decay), int(origin))
+    flat = np.ascontiguousarray(e, dtype=np.int64).reshape(-1)
+    out = np.empty(flat.size)
+    _temperatures(flat, sched, out)
+    return float(out[0]) if e.ndim == 0 else out.reshape(e.shape)
 
 
 def softmax_probabilities(values, tau: float) -> np.ndarray:
