@@ -10,7 +10,13 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/install.stamp
 
-export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
+# numba does not notice edits to the helpers it inlines from other modules, so compiled
+# kernels are kept per version of the engine's source: a change to any file of
+# skillpaper/engine/ gives a fresh, empty cache directory (older ones are removed by
+# make test). A NUMBA_CACHE_DIR set in the environment is used as it is.
+ENGINE_FP := $(shell find skillpaper/engine -name '*.py' | LC_ALL=C sort | xargs cat | sha256sum | cut -c1-16)
+NUMBA_CACHE_ROOT := $(CURDIR)/.numba_cache
+export NUMBA_CACHE_DIR ?= $(NUMBA_CACHE_ROOT)/engine-$(ENGINE_FP)
 
 .PHONY: venv test book browser-test bench clean distclean
 
@@ -24,6 +30,9 @@ $(STAMP): pyproject.toml
 	touch $@
 
 test: venv
+	@find $(NUMBA_CACHE_ROOT) -mindepth 1 -maxdepth 1 \
+		! -name 'engine-$(ENGINE_FP)' -exec rm -rf {} + 2>/dev/null || true
+	@echo "NUMBA_CACHE_DIR=$$NUMBA_CACHE_DIR"
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	SKILLPAPER_SCALE=smoke $(PY) -m pytest tests
