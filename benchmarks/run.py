@@ -335,7 +335,9 @@ def _wait_for_quiet(timeout: float, window: float = 0.5) -> float:
     return time.perf_counter() - t0
 
 
-def measure_workers(preset: Preset, config: PaperConfig) -> dict:
+def measure_workers(
+    preset: Preset, config: PaperConfig, methods=METHODS, trials: int | None = None
+) -> dict:
     """Wall time of :func:`run_protocol` (all methods) on 1 and on 2 workers, alternating,
     ``worker_repeats`` pairs. ``speedup`` is the ratio of the medians; ``paired`` the median
     of the pairs' ratios; ``best`` the ratio of the fastest runs; ``cores_used_2`` the process
@@ -343,14 +345,17 @@ def measure_workers(preset: Preset, config: PaperConfig) -> dict:
     ``others`` the cores other processes kept busy during each pair (the larger of its two
     runs); ``quiet`` the median ratio over the pairs with ``others < QUIET_CORES`` (None if
     fewer than two), the speed-up the machine shows when it is not shared. Each pair waits
-    up to ``preset.quiet_wait`` seconds for the machine to be idle first (``waited``)."""
-    trials, experiments = preset.worker_trials, PAPER_EXPERIMENTS
+    up to ``preset.quiet_wait`` seconds for the machine to be idle first (``waited``).
+    ``methods`` and ``trials`` (default ``preset.worker_trials``) set the run; trial
+    preparation is part of every timed run."""
+    trials = preset.worker_trials if trials is None else trials
+    experiments = PAPER_EXPERIMENTS
     runs = {1: [], 2: []}
     waited = []
     for _ in range(preset.worker_repeats):
         waited.append(_wait_for_quiet(preset.quiet_wait))
         for w in (1, 2):
-            runs[w].append(_time_protocol(config, METHODS, trials, experiments, w))
+            runs[w].append(_time_protocol(config, methods, trials, experiments, w))
     wall = {w: [r["wall"] for r in runs[w]] for w in (1, 2)}
     others = [
         None if a["others"] is None or b["others"] is None else max(a["others"], b["others"])
@@ -362,6 +367,7 @@ def measure_workers(preset: Preset, config: PaperConfig) -> dict:
         if o is not None and o < QUIET_CORES
     ]
     return {
+        "methods": list(methods),
         "trials": trials,
         "experiments": experiments,
         "episodes": config.episodes,
@@ -579,6 +585,10 @@ def run_benchmark(preset: str | Preset = "default", seed: int = 0, progress=prin
     result["softmax"] = measure_softmax(preset)
     say("1 versus 2 workers ...")
     result["workers"] = measure_workers(preset, config)
+    say("1 versus 2 workers, Q-learning 30 x 10 (trial preparation included) ...")
+    result["workers_q_learning"] = measure_workers(
+        preset, config, methods=("q_learning",), trials=PAPER_TRIALS
+    )
     result["full_protocol"] = None
     if preset.full_protocol:
         say("the full paper protocol ...")
@@ -610,6 +620,21 @@ def run_benchmark(preset: str | Preset = "default", seed: int = 0, progress=prin
 MB = 1e6
 
 
+def _worker_target(name: str, w: dict) -> dict:
+    """The 2-worker target on one :func:`measure_workers` result: the quiet pairs' speed-up
+    when there are at least two, else that of all pairs (with the load of the others)."""
+    size = f"{w['trials']} x {w['experiments']} x {w['episodes']}"
+    if w["quiet"] is not None:
+        return {"target": name,
+                "value": f"{w['quiet']:.2f}x in the {w['quiet_pairs']} quiet pairs of "
+                f"{len(w['wall_1'])} ({size}); all pairs {w['speedup']:.2f}x",
+                "passed": w["quiet"] >= 1.8}  # fmt: skip
+    busy = w["others_median"]
+    note = "" if busy is None else f"; busy machine: others used {busy:.1f} cores"
+    return {"target": name, "value": f"{w['speedup']:.2f}x ({size}{note})",
+            "passed": w["speedup"] >= 1.8}  # fmt: skip
+
+
 def evaluate_targets(result: dict) -> list[dict]:
     """The targets on a 2-core machine, each ``{target, value, passed}`` (``passed`` None
     when the run did not measure it at the size the target names)."""
@@ -628,18 +653,12 @@ def evaluate_targets(result: dict) -> list[dict]:
         rows.append({"target": f"{m} <= 2x Q-learning per step",
                      "value": f"{v:.2f}x", "passed": v <= 2})  # fmt: skip
     w = result["workers"]
-    size = f"{w['trials']} x {w['experiments']} x {w['episodes']}"
-    if w["quiet"] is not None:
-        rows.append({"target": "2 workers >= 1.8x 1 worker",
-                     "value": f"{w['quiet']:.2f}x in the {w['quiet_pairs']} quiet pairs of "
-                     f"{len(w['wall_1'])} ({size}); all pairs {w['speedup']:.2f}x",
-                     "passed": w["quiet"] >= 1.8})  # fmt: skip
-    else:
-        busy = w["others_median"]
-        note = "" if busy is None else f"; busy machine: others used {busy:.1f} cores"
-        rows.append({"target": "2 workers >= 1.8x 1 worker",
-                     "value": f"{w['speedup']:.2f}x ({size}{note})",
-                     "passed": w["speedup"] >= 1.8})  # fmt: skip
+    rows.append(_worker_target("2 workers >= 1.8x 1 worker", w))
+    wq = result.get("workers_q_learning")
+    if wq:
+        rows.append(
+            _worker_target("2 workers >= 1.8x 1 worker (Q-learning, preparation included)", wq)
+        )
     fp = result.get("full_protocol")
     if fp:
         rows.append({"target": "full paper protocol (3 methods) < 60 s",
@@ -691,6 +710,22 @@ def per_step_table(result: dict) -> list[dict]:
     ]
 
 
+def _worker_lines(w: dict | None) -> list[str]:
+    """Report lines of the Q-learning worker comparison (none if it was not measured)."""
+    if not w:
+        return []
+    return [
+        f"Workers, run_protocol (Q-learning, {w['trials']} x {w['experiments']} x "
+        f"{w['episodes']}, trial preparation included, wall, median of {len(w['wall_1'])}): "
+        f"1 worker {w['median_1']:.2f} s, 2 workers {w['median_2']:.2f} s, speed-up "
+        f"{w['speedup']:.2f}x",
+        f"  (median of paired ratios {w['paired']:.2f}x, fastest runs {w['best']:.2f}x; other "
+        f"processes kept {_fmt(w['others_median'], '.2f', '?')} cores busy (median); speed-up "
+        f"in quiet pairs: {_fmt(w['quiet'], '.2f', 'none quiet')}"
+        f"{'x' if w['quiet'] is not None else ''})",
+    ]
+
+
 def format_report(result: dict) -> str:
     """The benchmark as text: the per-step table, workers, protocol, compile, growth,
     memory and targets."""
@@ -731,6 +766,7 @@ def format_report(result: dict) -> str:
         f"pairs: {_fmt(w['quiet'], '.2f', 'none quiet')}"
         f"{'x' if w['quiet'] is not None else ''}; waited {sum(w['waited']):.0f} s in all for "
         "an idle machine)",
+        *_worker_lines(result.get("workers_q_learning")),
     ]
     fp = result.get("full_protocol")
     if fp:

@@ -134,6 +134,26 @@ def _range_sum_table(blocked, width, sensor_range):
     return table
 
 
+@njit(cache=True, nogil=True)
+def _bfs_distances(blocked, width, goal):
+    """Breadth-first distance (moves) from every cell to ``goal``; -1 where unreachable."""
+    dist = np.full(blocked.size, -1, dtype=np.int64)
+    queue = np.empty(blocked.size, dtype=np.int64)
+    dist[goal] = 0
+    queue[0] = goal
+    head, tail = 0, 1
+    while head < tail:
+        s = queue[head]
+        head += 1
+        for a in range(4):
+            s2, collided = _move(blocked, s, a, width)
+            if not collided and dist[s2] < 0:
+                dist[s2] = dist[s] + 1
+                queue[tail] = s2
+                tail += 1
+    return dist
+
+
 def reward_params(step_reward: float, collision_reward: float, goal_reward: float, rule: str):
     """Pack the reward settings for the kernels: ``[step, collision, goal, rule_code]``."""
     code = kernel_code("reward_rule", rule)
@@ -252,26 +272,19 @@ class Room:
         xi = np.array([self.xi(q, metric=metric) for q in states])
         return np.array(states), xi
 
+    @cached_property
+    def _goal_distances(self) -> np.ndarray:
+        dist = _bfs_distances(self.blocked, self.width, self.goal_state)
+        dist.setflags(write=False)
+        return dist
+
     def distances_to_goal(self) -> np.ndarray:
         """BFS distance (in moves) from every free state to the goal; -1 if unreachable."""
-        dist = np.full(self.blocked.size, -1, dtype=np.int64)
-        g = self.goal_state
-        dist[g] = 0
-        frontier = [g]
-        while frontier:
-            nxt = []
-            for s in frontier:
-                for a in range(4):
-                    s2, collided = _move(self.blocked, s, a, self.width)
-                    if not collided and dist[s2] < 0:
-                        dist[s2] = dist[s] + 1
-                        nxt.append(s2)
-            frontier = nxt
-        return dist
+        return self._goal_distances.copy()
 
     def shortest_path_length(self) -> int:
         """Moves on a shortest path from start to goal (BFS)."""
-        d = int(self.distances_to_goal()[self.start_state])
+        d = int(self._goal_distances[self.start_state])
         if d < 0:  # cannot happen under the obstacle rule; kept as an assertion (SPEC §1)
             raise RuntimeError("the goal is unreachable from the start")
         return d

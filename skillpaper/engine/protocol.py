@@ -15,6 +15,7 @@ rooms and learning streams (common random numbers).
 from __future__ import annotations
 
 import os
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -224,6 +225,29 @@ def prepare_trials(config, methods, trials, seed, pool):
     return pool.map(lambda t: prepare_trial(config, seed, t, with_skills), range(trials))
 
 
+class _TrialsOnDemand:
+    """Trials prepared in the workers: the first worker that needs trial t draws it (one
+    lock a trial, so it is drawn once) while the other workers go on with their kernels.
+    A trial depends only on (config, seed, t), so who draws it does not change a bit."""
+
+    def __init__(self, config, seed, trials, with_skills):
+        self._args = (config, seed, with_skills)
+        self._locks = [threading.Lock() for _ in range(trials)]
+        self.trials: list[Trial | None] = [None] * trials
+
+    def get(self, t: int) -> tuple[Trial, bool]:
+        """Trial ``t`` and whether this call drew it."""
+        trial = self.trials[t]
+        if trial is not None:
+            return trial, False
+        with self._locks[t]:
+            if self.trials[t] is not None:
+                return self.trials[t], False
+            config, seed, with_skills = self._args
+            self.trials[t] = prepare_trial(config, seed, t, with_skills)
+            return self.trials[t], True
+
+
 def run_protocol(
     config: PaperConfig | None = None,
     methods: Sequence[str] = METHODS,
@@ -261,25 +285,28 @@ def run_protocol(
     started = time.perf_counter()
     done = 0
 
-    def experiment_task(item, prepared):
-        mi, t, x = item
-        out = run_experiment(methods[mi], config, prepared[t], seed, x)
+    on_demand = _TrialsOnDemand(config, seed, trials, _needs_skills(methods))
+    # one control row per experiment (see skillpaper.engine.records): column 0 stops the
+    # kernels, column 1 counts their episodes
+    controls = new_control(len(tasks))
+
+    def experiment_task(i):
+        mi, t, x = tasks[i]
+        trial, drawn = on_demand.get(t)
+        out = run_experiment(methods[mi], config, trial, seed, x, controls[i])
         for name in METRICS:
             arrays[name][mi, t, x] = out[name]
+        return 1 + drawn
 
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            prepared = []
-            for tr in prepare_trials(config, methods, trials, seed, pool):
-                prepared.append(tr)
-                done += 1
-                report(done)
-            for _ in pool.map(lambda item: experiment_task(item, prepared), tasks):
-                done += 1
+            for units in pool.map(experiment_task, range(len(tasks))):
+                done += units
                 report(done)
     finally:
         if bar is not None:
             bar.close()
+    prepared = on_demand.trials
 
     n_sk = config.n_skills if _needs_skills(methods) else 0
     skill_lengths = np.zeros((trials, n_sk), dtype=np.int32)
