@@ -5,12 +5,22 @@ from the acquisition rooms (Sec. IV-A, SPEC §4-§5)."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
 import pytest
 
-from skillpaper import PaperConfig, Skill, Trial, build_options, generate_room, invariant_feature
+from skillpaper import (
+    CHOICES,
+    METHODS,
+    PaperConfig,
+    Skill,
+    Trial,
+    build_options,
+    generate_room,
+    invariant_feature,
+)
 from skillpaper.engine.environment import _reward, reward_params
 from skillpaper.engine.protocol import (
     _ACTION_STREAM,
@@ -20,9 +30,10 @@ from skillpaper.engine.protocol import (
     run_experiment,
     stream,
 )
+from skillpaper.engine.q_learning import greedy_policy
 from skillpaper.engine.records import TERM_AREA_OR_GOAL
 from skillpaper.engine.skills import feature_sequence
-from skillpaper.engine.softmax import softmax_probabilities
+from skillpaper.engine.softmax import _softmax_sample, softmax_probabilities
 
 SEED = 0
 
@@ -31,6 +42,14 @@ def softmax_choice(values, tau, u):
     """Inverse-CDF soft-max draw from one uniform ``u`` (Sec. IV-A)."""
     p = softmax_probabilities(values, tau)
     return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
+
+
+def ref_tau(cfg, episode):
+    """The temperature of Sec. IV-A written out here (not the engine's): tau0 exp(-e/decay)
+    with e counted from ``tau_episode_origin`` (SPEC §7)."""
+    if cfg.tau_episode_origin not in (0, 1):
+        raise AssertionError(f"unknown tau_episode_origin {cfg.tau_episode_origin}")
+    return cfg.tau0 * math.exp(-(episode + cfg.tau_episode_origin) / cfg.tau_decay)
 
 
 def learning_streams(trial, experiment, seed=SEED):
@@ -86,6 +105,30 @@ def test_options_learner_without_options_is_q_learning(paper_config, paper_trial
     assert full["executions"].sum() > 0 and not np.array_equal(full["steps"], opt["steps"])
 
 
+# --- the Q-learning kernel against eq. (4) written out ---------------------------------------
+def q_learning_reference(cfg, trial, experiment):
+    """Tabular Q-learning with soft-max selection, eq. (4), step by step in Python."""
+    room = trial.room
+    rewards = reward_params(cfg.step_reward, cfg.collision_reward, cfg.goal_reward, cfg.reward_rule)
+    rng, _ = learning_streams(trial, experiment)
+    Q = np.zeros((room.blocked.size, 4))
+    out = {k: [] for k in ("steps", "returns", "collisions")}
+    for e in range(cfg.episodes):
+        tau = ref_tau(cfg, e)
+        s, t, ret, coll = room.start_state, 0, 0.0, 0
+        while t < cfg.max_steps:
+            a = softmax_choice(Q[s], tau, rng.random())
+            s2, collided = room.step(s, a)
+            r = _reward(collided, s2 == room.goal_state, rewards)
+            Q[s, a] = (1 - cfg.alpha) * Q[s, a] + cfg.alpha * (r + cfg.gamma * Q[s2].max())
+            s, t, ret, coll = s2, t + 1, ret + r, coll + collided
+            if s == room.goal_state:
+                break
+        for key, v in zip(out, (t, ret, coll), strict=True):
+            out[key].append(v)
+    return {k: np.array(v) for k, v in out.items()} | {"Q": Q}
+
+
 # --- the options kernel against SPEC §5 written out -----------------------------------------
 def options_reference(cfg, trial, experiment):
     """Intra-option Q-learning with interruption, SPEC §5, step by step in Python."""
@@ -95,7 +138,10 @@ def options_reference(cfg, trial, experiment):
     rewards = reward_params(cfg.step_reward, cfg.collision_reward, cfg.goal_reward, cfg.reward_rule)
     rng, _ = learning_streams(trial, experiment)
     Q = np.zeros((room.blocked.size, 4 + n_pol))
-    area_or_goal = opts.termination == TERM_AREA_OR_GOAL
+    if cfg.option_termination not in ("area_or_goal", "area_exit"):
+        raise AssertionError(f"unknown option_termination {cfg.option_termination!r}")
+    area_or_goal = cfg.option_termination == "area_or_goal"
+    assert (opts.termination == TERM_AREA_OR_GOAL) == area_or_goal
 
     def n_choices(s):  # the 4 primitives, then the area's options unless s is its local goal
         return 4 if n_pol == 0 or (area_or_goal and goal_cell[s]) else 4 + n_pol
@@ -105,7 +151,7 @@ def options_reference(cfg, trial, experiment):
 
     out = {k: [] for k in ("steps", "returns", "collisions", "executions")}
     for e in range(cfg.episodes):
-        tau = cfg.tau(e)
+        tau = ref_tau(cfg, e)
         s, option, t, ret, coll, inside = room.start_state, None, 0, 0.0, 0, 0
         while t < cfg.max_steps:
             n = n_choices(s)
@@ -155,13 +201,26 @@ def test_options_kernel_matches_the_reference(termination, seed):
 
 
 # --- the proposed kernel against Algorithm 1 written out ------------------------------------
-def skill_value_update(cfg, QL, Q, s_lam, lam, M_lam, k, R, s_end, readings):
+def ref_split(cfg, n):
+    """Readings in Xi_a of n readings (SPEC §3), written out."""
+    if cfg.feature_split == "floor":
+        return (n - 1) // 2
+    if cfg.feature_split == "ceil":
+        return n - (n - 1) // 2
+    raise AssertionError(f"unknown feature_split {cfg.feature_split!r}")
+
+
+def skill_value_update(cfg, QL, Q, s_lam, lam, M_lam, k, R, s_end, readings, complete):
     """eq. (5) after k steps of skill ``lam`` begun in ``s_lam``, with R_L of eq. (6) and
-    r_int of eq. (7) from the k + 1 readings (0 if the first half is empty, SPEC §6)."""
+    r_int of eq. (7) from the k + 1 readings (0 if a half is empty, or for an execution cut
+    short under ``cut_short_intrinsic="zero"``, SPEC §6)."""
+    if cfg.cut_short_intrinsic not in ("partial", "zero"):
+        raise AssertionError(f"unknown cut_short_intrinsic {cfg.cut_short_intrinsic!r}")
     r_int = 0.0
-    if k // 2 >= 1:
+    split = ref_split(cfg, k + 1)
+    if 1 <= split <= k and (complete or cfg.cut_short_intrinsic == "partial"):
         M = invariant_feature(
-            np.array(readings), split=k // 2, singular_handling=cfg.singular_handling,
+            np.array(readings), split=split, singular_handling=cfg.singular_handling,
             ridge_eps=cfg.ridge_eps, rcond=cfg.pinv_rcond,
         )  # fmt: skip
         r_int = cfg.r_p * math.exp(-abs(M - M_lam) / cfg.rho)
@@ -186,7 +245,7 @@ def proposed_reference(cfg, trial, experiment):
         return room.xi(s, origin=origin, metric=cfg.odometer_metric)
 
     for e in range(cfg.episodes):
-        tau = cfg.tau(e)
+        tau = ref_tau(cfg, e)
         s = room.start_state
         lam = softmax_choice(QL[s], tau, rng_k.random())
         s_lam, k, R = s, 0, 0.0
@@ -207,9 +266,18 @@ def proposed_reference(cfg, trial, experiment):
             k += 1
             readings.append(xi(s2, origin))
             t, ret, coll = t + 1, ret + r, coll + collided
-            if k == skills[lam].length or done:
+            complete = k == skills[lam].length
+            if cfg.skill_execution == "fixed_length":
+                deviated = False
+            elif cfg.skill_execution == "until_deviation":
+                deviated = a != a_lam
+            else:
+                raise AssertionError(f"unknown skill_execution {cfg.skill_execution!r}")
+            if complete or done or deviated:
                 r_ints.append(
-                    skill_value_update(cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s2, readings)
+                    skill_value_update(
+                        cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s2, readings, complete
+                    )
                 )
                 k, R = 0, 0.0
                 if not done:
@@ -223,7 +291,9 @@ def proposed_reference(cfg, trial, experiment):
                 break
         if k > 0:  # Algorithm 1's last update, for an execution cut short
             r_ints.append(
-                skill_value_update(cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s, readings)
+                skill_value_update(
+                    cfg, QL, Q, s_lam, lam, skills[lam].M, k, R, s, readings, complete=False
+                )
             )
         mean_rint = np.mean(r_ints) if r_ints else np.nan
         for key, v in zip(out, (t, ret, coll, mean_rint, len(r_ints)), strict=True):
@@ -267,6 +337,72 @@ def test_proposed_kernel_matches_algorithm_1_on_variants(changes):
     )
     ref = compare_proposed(cfg, Trial(index=4, room=room, skills=skills))
     assert ref["executions"].sum() > 50
+
+
+# --- every value of every [choice] and ablation field, through the kernels -----------------
+#: The fields beyond CHOICES that the kernels, or the trial preparation feeding them, read.
+SWITCHES = {
+    "tau_episode_origin": (0, 1),
+    "skill_value_extrinsic": (True, False),
+    "skill_value_bootstrap": (True, False),
+    "options_share_rooms": (True, False),
+}
+ALL_VALUES = [(f, v) for f, values in {**CHOICES, **SWITCHES}.items() for v in values]
+#: A short run in which every rule shows: the step limit cuts executions short, and the
+#: temperature decays fast enough that the index of the first episode changes the draws.
+BASE = PaperConfig(episodes=5, max_steps=60, tau0=0.5, tau_decay=4.0)
+#: A trial of BASE whose skills differ under skill_acceptance="shortest" (a 10-move skill).
+BASE_TRIAL = 5
+REFERENCES = {
+    "q_learning": q_learning_reference,
+    "options": options_reference,
+    "proposed": proposed_reference,
+}
+
+
+def compare(method, cfg, trial, experiment=0):
+    """The kernel of ``method`` (through run_experiment) against its Python reference."""
+    got = run_experiment(method, cfg, trial, SEED, experiment)
+    ref = REFERENCES[method](cfg, trial, experiment)
+    for key in ("steps", "collisions", "executions"):
+        if key in ref:
+            assert np.array_equal(got[key], ref[key]), (method, key)
+    np.testing.assert_allclose(got["returns"], ref["returns"], rtol=0, atol=1e-9)
+    for key in ("Q", "Q_skill", "intrinsic"):
+        if key in ref:
+            np.testing.assert_allclose(got[key], ref[key], rtol=1e-9, atol=1e-12, err_msg=key)
+    return got
+
+
+@functools.cache
+def base_runs():
+    trial = prepare_trial(BASE, SEED, BASE_TRIAL)
+    return {m: run_experiment(m, BASE, trial, SEED, 0) for m in METHODS}
+
+
+def test_all_values_cover_every_choice():
+    assert {f for f, _ in ALL_VALUES} >= set(CHOICES)
+    for field, values in SWITCHES.items():
+        assert getattr(PaperConfig(), field) in values
+
+
+@pytest.mark.parametrize(("field", "value"), ALL_VALUES)
+def test_every_choice_value_runs_through_the_kernels(field, value):
+    """For every value of every [choice] and ablation field, each learner's kernel matches
+    its reference written out in Python; and a value other than the default changes the run
+    (so that a kernel ignoring it could not pass)."""
+    cfg = BASE.replace(**{field: value})
+    trial = prepare_trial(cfg, SEED, BASE_TRIAL)
+    got = {m: compare(m, cfg, trial) for m in METHODS}
+    if value != getattr(BASE, field):
+        base = base_runs()
+        changed = [
+            m
+            for m in METHODS
+            for key in ("steps", "returns", "intrinsic", "Q", "Q_skill")
+            if key in got[m] and not np.array_equal(got[m][key], base[m][key], equal_nan=True)
+        ]
+        assert changed, f"{field}={value!r} changes nothing in this run"
 
 
 # --- learning works ----------------------------------------------------------------------------
@@ -371,3 +507,33 @@ def test_options_are_built_from_the_acquisition_policies(paper_config, paper_tri
         np.array_equal(a.policy, b.policy)
         for a, b in zip(separate.option_sources, separate.skills, strict=True)
     )
+
+
+# --- ties --------------------------------------------------------------------------------------
+def test_greedy_policy_breaks_ties_at_random():
+    """SPEC §5: argmax ties are broken at random, not to the first action. A state with a
+    tie between RIGHT and LEFT, one with a three-way tie, one with a unique best action, one
+    with four equal values and a blocked cell, over 400 draws."""
+    Q = np.zeros((5, 4))
+    Q[0] = [0.1, 0.5, 0.2, 0.5]  # RIGHT = LEFT
+    Q[1] = [0.3, 0.3, 0.3, -1.0]  # UP = RIGHT = DOWN
+    Q[2] = [0.0, 0.0, 0.7, 0.0]  # DOWN
+    Q[3] = [-0.2, -0.2, -0.2, -0.2]  # all equal
+    blocked = np.array([0, 0, 0, 0, 1], dtype=np.uint8)
+    picks = np.array([greedy_policy(Q, blocked, np.random.default_rng(i)) for i in range(400)])
+    for s, allowed in ((0, {1, 3}), (1, {0, 1, 2}), (2, {2}), (3, {0, 1, 2, 3}), (4, {0, 1, 2, 3})):
+        counts = np.bincount(picks[:, s], minlength=4)
+        assert set(np.flatnonzero(counts)) == allowed, (s, counts)
+        share = counts[list(allowed)] / 400
+        assert share.min() > 0.6 / len(allowed), (s, counts)  # each about 1/len(allowed)
+
+
+def test_softmax_gives_tied_values_equal_shares():
+    """Tied best values share the soft-max probability equally, wherever the tie stands."""
+    for values in ([0.5, 0.1, 0.5, 0.5], [0.5, 0.5, 0.1, 0.1], [0.1, 0.1, 0.5, 0.5]):
+        table = np.array([values])
+        buf = np.empty(4)
+        draws = [_softmax_sample(table, 0, 4, 0.01, u, buf) for u in np.linspace(0, 1, 999, False)]
+        counts = np.bincount(draws, minlength=4)
+        tied = np.flatnonzero(np.array(values) == 0.5)
+        assert counts[tied].min() >= counts[tied].max() - 1, (values, counts)

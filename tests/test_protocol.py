@@ -4,13 +4,18 @@ bad input."""
 
 from __future__ import annotations
 
+import threading
+import time
+
 import numpy as np
 import pandas as pd
 import pytest
 
 import skillpaper.cache as cache_module
+import skillpaper.engine.protocol as protocol_module
 from skillpaper import METHODS, PaperConfig, Results, prepare_trial, run_experiment, run_protocol
 from skillpaper.cache import cached_protocol
+from skillpaper.engine.records import EPISODES_DONE, STOP, new_control
 from skillpaper.scale import SCALES, current_scale
 
 SMALL = PaperConfig(episodes=30, max_steps=150)
@@ -277,3 +282,65 @@ def test_visit_counts_of_beta_zero_equal_q_learning():
     q = run_experiment("q_learning", SMALL, trial, 0, 1)
     p = run_experiment("proposed", SMALL.replace(beta=0.0), trial, 0, 1)
     np.testing.assert_array_equal(q["visits"], p["visits"])
+
+
+# --- the kernels' control array (stop flag, episodes completed) ------------------------------
+@pytest.mark.parametrize("method", METHODS)
+def test_a_zero_control_changes_nothing_and_counts_the_episodes(method):
+    trial = prepare_trial(SMALL, 0, 0)
+    control = new_control()
+    out = run_experiment(method, SMALL, trial, 0, 1, control)
+    ref = run_experiment(method, SMALL, trial, 0, 1)
+    for key in (*ARRAYS, "Q"):
+        np.testing.assert_array_equal(out[key], ref[key])
+    assert control[STOP] == 0 and control[EPISODES_DONE] == SMALL.episodes
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_set_stop_flag_runs_no_episode(method):
+    trial = prepare_trial(SMALL, 0, 0)
+    control = new_control()
+    control[STOP] = 1
+    out = run_experiment(method, SMALL, trial, 0, 0, control)
+    assert control[EPISODES_DONE] == 0
+    assert not out["steps"].any() and not out["Q"].any()
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_the_stop_flag_stops_a_running_kernel_between_episodes(method):
+    """A kernel on another thread sees the flag within an episode: it returns early, with
+    every completed episode recorded and the rest untouched."""
+    cfg = SMALL.replace(episodes=400_000)
+    trial = prepare_trial(cfg, 0, 0)
+    control = new_control()
+    result = {}
+    worker = threading.Thread(
+        target=lambda: result.update(run_experiment(method, cfg, trial, 0, 0, control))
+    )
+    worker.start()
+    deadline = time.monotonic() + 60
+    while control[EPISODES_DONE] < 100 and time.monotonic() < deadline:
+        time.sleep(0.001)
+    control[STOP] = 1
+    worker.join(timeout=60)
+    assert not worker.is_alive()
+    done = int(control[EPISODES_DONE])
+    assert 100 <= done < cfg.episodes
+    assert (result["steps"][:done] > 0).all() and not result["steps"][done:].any()
+
+
+def test_run_protocol_gives_each_experiment_a_control_row(monkeypatch):
+    """run_protocol passes row i of one (n_experiments, 2) control array to experiment i;
+    summing column 1 counts every episode of the run."""
+    seen = []
+    real = protocol_module.run_experiment
+
+    def spy(method, config, trial, seed, experiment, control=None):
+        seen.append(control)
+        return real(method, config, trial, seed, experiment, control)
+
+    monkeypatch.setattr(protocol_module, "run_experiment", spy)
+    run_protocol(SMALL, methods=("q_learning", "options"), trials=2, experiments=2, workers=2)
+    assert len(seen) == 8 and all(c.shape == (2,) and c.dtype == np.int64 for c in seen)
+    assert len({c.__array_interface__["data"][0] for c in seen}) == 8  # a row each
+    assert sum(int(c[EPISODES_DONE]) for c in seen) == 8 * SMALL.episodes

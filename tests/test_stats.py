@@ -135,6 +135,20 @@ def test_paired_t_dz_and_wilcoxon_known_answers():
     assert 1 <= row.ci_low <= 2.5 <= row.ci_high <= 4
 
 
+def test_paired_t_is_not_welch_on_trial_correlated_pairs():
+    """Sec. IV-B's test is paired: here the trials vary much more than the differences, so
+    the paired t (hand-computed from d = 1, 2, 2, 3) is large while Welch's unpaired t on the
+    same numbers is small; a Welch implementation cannot pass."""
+    res = constant_results([[10, 20, 30, 41], [9, 18, 28, 38], [5, 1, 3, 2]])
+    row = paired_tests(res).iloc[0]
+    d = np.array([1.0, 2.0, 2.0, 3.0])
+    t_paired = d.mean() / (d.std(ddof=1) / 2)  # = 2 / (sqrt(2/3) / 2)
+    welch = sps.ttest_ind([10, 20, 30, 41], [9, 18, 28, 38], equal_var=False)
+    assert row.t == pytest.approx(t_paired) == pytest.approx(2 / (np.sqrt(2 / 3) / 2))
+    assert row.p == pytest.approx(2 * sps.t.sf(t_paired, df=3))
+    assert abs(welch.statistic) < 0.2 * t_paired and welch.pvalue > 0.5 > 20 * row.p
+
+
 def test_paired_tests_sign_follows_a_minus_b():
     row = paired_tests(known_pair()).iloc[2]  # options - proposed = 5, 9, 7, 8
     assert row.mean_diff == pytest.approx(7.25) and row.t > 0
