@@ -11,7 +11,8 @@ import pytest
 from scipy import stats as sps
 
 from skillpaper.config import PaperConfig
-from skillpaper.protocol import METHODS, Results
+from skillpaper.engine.protocol import METHODS
+from skillpaper.results import Results
 from skillpaper.stats import (
     bootstrap_band,
     bootstrap_ci,
@@ -133,6 +134,20 @@ def test_paired_t_dz_and_wilcoxon_known_answers():
     assert row.p == pytest.approx(2 * sps.t.sf(2 * 2.5 / sd, df=3))
     assert row.wilcoxon_p == pytest.approx(2 / 16)  # exact: all four signs positive
     assert 1 <= row.ci_low <= 2.5 <= row.ci_high <= 4
+
+
+def test_paired_t_is_not_welch_on_trial_correlated_pairs():
+    """Sec. IV-B's test is paired: here the trials vary much more than the differences, so
+    the paired t (hand-computed from d = 1, 2, 2, 3) is large while Welch's unpaired t on the
+    same numbers is small; a Welch implementation cannot pass."""
+    res = constant_results([[10, 20, 30, 41], [9, 18, 28, 38], [5, 1, 3, 2]])
+    row = paired_tests(res).iloc[0]
+    d = np.array([1.0, 2.0, 2.0, 3.0])
+    t_paired = d.mean() / (d.std(ddof=1) / 2)  # = 2 / (sqrt(2/3) / 2)
+    welch = sps.ttest_ind([10, 20, 30, 41], [9, 18, 28, 38], equal_var=False)
+    assert row.t == pytest.approx(t_paired) == pytest.approx(2 / (np.sqrt(2 / 3) / 2))
+    assert row.p == pytest.approx(2 * sps.t.sf(t_paired, df=3))
+    assert abs(welch.statistic) < 0.2 * t_paired and welch.pvalue > 0.5 > 20 * row.p
 
 
 def test_paired_tests_sign_follows_a_minus_b():

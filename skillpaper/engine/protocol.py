@@ -1,0 +1,348 @@
+"""The experimental protocol of Sec. IV-B (SPEC §8): trials, experiments, seeds and results.
+
+A *trial* draws a test-room layout, the skills and the options (Sec. IV-B: "obstacle, skill,
+and option settings are initialized for every trial"). An *experiment* is one learning run of
+``config.episodes`` episodes in that trial; experiments differ only in their learning random
+streams. The paper uses 30 trials x 10 experiments x 300 episodes.
+
+Randomness (SPEC §8 [choice]): one master ``seed``; every stream is
+``SeedSequence(seed, spawn_key=key)`` with a key naming what it is for, so a stream depends
+only on (seed, trial, experiment, purpose) — never on the number of trials, the methods
+asked for or the number of workers. The three methods see the same layouts, acquisition
+rooms and learning streams (common random numbers).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..config import PaperConfig
+from ..results import DTYPES, METRICS, Results
+from .environment import Room, generate_room
+from .options import Options, _options_experiment, build_options
+from .proposed import _proposed_experiment
+from .q_learning import _q_learning_experiment
+from .records import EpisodeLog, Grid, Schedule, SkillRule, SkillTable, new_control
+from .skills import Skill, acquire_skill, random_skill
+
+__all__ = [
+    "METHODS",
+    "Trial",
+    "prepare_trial",
+    "run_experiment",
+    "run_protocol",
+    "stream",
+]
+
+#: The three learners, in the order of every results array.
+METHODS = ("q_learning", "options", "proposed")
+
+# Purposes in the spawn key of a stream.
+_LAYOUT, _ACQUISITION, _OPTION_ACQUISITION, _SKILL_VARIANT, _LEARNING = range(5)
+_ACTION_STREAM, _SKILL_STREAM = 0, 1
+
+
+def stream(seed: int, *key: int) -> np.random.Generator:
+    """The generator for spawn key ``key`` under master ``seed`` (PCG64)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key)))
+
+
+def _check_index(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+        raise ValueError(f"{name}={value!r} must be a non-negative integer")
+    return int(value)
+
+
+def _check_seed(seed) -> int:
+    return _check_index("seed", seed)
+
+
+@dataclass(frozen=True, eq=False)
+class Trial:
+    """What one trial draws: the test room, the skills and the options (Sec. IV-B).
+
+    Attributes
+        index: trial number.
+        room: the test room (start (1,1), goal (15,15)).
+        skills: the skills of the proposed method (empty if not needed).
+        option_sources: the acquisitions whose greedy policies make the options.
+        options: the 45 options in kernel form (None if not needed).
+    """
+
+    index: int
+    room: Room
+    skills: tuple[Skill, ...] = ()
+    option_sources: tuple[Skill, ...] = ()
+    options: Options | None = None
+
+    @cached_property
+    def skill_table(self) -> SkillTable:
+        """The skills in kernel form (:class:`~skillpaper.engine.records.SkillTable`), built
+        once."""
+        return SkillTable.from_skills(self.skills)
+
+    @property
+    def shortest_path(self) -> int:
+        """Moves on a shortest path from start to goal in the test room (BFS)."""
+        return self.room.shortest_path_length()
+
+
+def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool = True) -> Trial:
+    """Draw trial ``trial``: the test room, then (if ``with_skills``) skills and options."""
+    seed = _check_seed(seed)
+    trial = _check_index("trial", trial)
+    room = generate_room(
+        stream(seed, trial, _LAYOUT), config.room_size, config.n_obstacles, config.sensor_range
+    )
+    if not with_skills or config.n_skills == 0:
+        options = None
+        if with_skills:
+            options = build_options(room, [], config.skill_room_size, config.option_termination)
+        return Trial(trial, room, options=options)
+    acq = stream(seed, trial, _ACQUISITION)
+    base = tuple(acquire_skill(acq, config) for _ in range(config.n_skills))
+    if config.options_share_rooms:
+        sources = base
+    else:
+        opt = stream(seed, trial, _OPTION_ACQUISITION)
+        sources = tuple(acquire_skill(opt, config) for _ in range(config.n_skills))
+    variant = stream(seed, trial, _SKILL_VARIANT)
+    if config.skill_source == "acquired":
+        skills = base
+    elif config.skill_source == "random":
+        skills = tuple(random_skill(variant, sk) for sk in base)
+    else:  # "other_goal": acquired for the goal (size, 1) of the acquisition room
+        goal = (config.skill_room_size, 1)
+        skills = tuple(acquire_skill(variant, config, goal=goal) for _ in base)
+    options = build_options(
+        room, [sk.policy for sk in sources], config.skill_room_size, config.option_termination
+    )
+    return Trial(trial, room, skills, sources, options)
+
+
+def _check_method(method: str) -> None:
+    if method not in METHODS:
+        raise ValueError(f"method {method!r} is not one of the methods {METHODS}")
+
+
+def run_experiment(
+    method: str,
+    config: PaperConfig,
+    trial: Trial,
+    seed: int,
+    experiment: int,
+    control: np.ndarray | None = None,
+) -> dict[str, np.ndarray]:
+    """One experiment (``config.episodes`` episodes) of ``method`` in ``trial``.
+
+    Returns per-episode arrays ``steps``, ``returns``, ``collisions``, ``intrinsic`` (mean
+    r_int per skill execution; NaN where there is none or for other methods) and
+    ``executions`` (skill executions for ``"proposed"``, steps inside options for
+    ``"options"``, 0 for ``"q_learning"``), ``visits`` (int64 ``[state, action]``: how often
+    each primitive action was taken in each state over the experiment), plus the learned
+    ``Q`` (and ``Q_skill`` for ``"proposed"``).
+
+    ``control`` (default: a fresh zero array) is the kernel's ``int64[2]`` control array,
+    see :mod:`skillpaper.engine.records`: a non-zero ``control[0]`` stops the experiment
+    before its next episode (the arrays keep their initial values from there on),
+    ``control[1]`` counts the episodes completed.
+    """
+    _check_method(method)
+    seed = _check_seed(seed)
+    experiment = _check_index("experiment", experiment)
+    room = trial.room
+    log = EpisodeLog.allocate(config.episodes, room.blocked.size)
+    grid = Grid.from_room(room, config)
+    schedule = Schedule.from_config(config)
+    control = new_control() if control is None else control
+    rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
+    out = log._asdict()
+    if method == "q_learning":
+        out["Q"] = _q_learning_experiment(grid, schedule, rng_action, log, control)
+    elif method == "options":
+        if trial.options is None:
+            raise ValueError("this trial was prepared without options (with_skills=False)")
+        out["Q"] = _options_experiment(
+            grid, schedule, trial.options.table, rng_action, log, control
+        )
+    else:
+        if not trial.skills:
+            raise ValueError("the proposed method needs skills: n_skills must be >= 1")
+        rule = SkillRule.from_config(config)
+        rng_skill = stream(seed, trial.index, _LEARNING, experiment, _SKILL_STREAM)
+        out["Q"], out["Q_skill"] = _proposed_experiment(
+            grid, schedule, rule, trial.skill_table, rng_action, rng_skill, log, control
+        )
+    return out
+
+
+def _check_count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name}={value!r} must be an integer >= 1")
+    return int(value)
+
+
+def check_run(config, methods, trials, experiments, seed, workers):
+    """Validate the arguments of a protocol run (see :func:`run_protocol`); returns them
+    normalised: ``(config, methods, trials, experiments, seed, workers)``."""
+    config = PaperConfig() if config is None else config
+    if not isinstance(config, PaperConfig):
+        raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
+    methods = tuple(methods)
+    if not methods:
+        raise ValueError(f"methods must name at least one of {METHODS}")
+    for m in methods:
+        _check_method(m)
+    if len(set(methods)) != len(methods):
+        raise ValueError(f"methods {methods} repeat a method")
+    if "proposed" in methods and config.n_skills == 0:
+        raise ValueError("the proposed method needs skills: n_skills must be >= 1")
+    trials = _check_count("trials", trials)
+    experiments = _check_count("experiments", experiments)
+    seed = _check_seed(seed)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    workers = _check_count("workers", workers)
+    return config, methods, trials, experiments, seed, workers
+
+
+def _needs_skills(methods) -> bool:
+    return any(m != "q_learning" for m in methods)
+
+
+def prepare_trials(config, methods, trials, seed, pool):
+    """Trials ``0..trials-1`` drawn on ``pool`` (skills and options only if ``methods``
+    need them), yielded in order."""
+    with_skills = _needs_skills(methods)
+    return pool.map(lambda t: prepare_trial(config, seed, t, with_skills), range(trials))
+
+
+class _TrialsOnDemand:
+    """Trials prepared in the workers: the first worker that needs trial t draws it (one
+    lock a trial, so it is drawn once) while the other workers go on with their kernels.
+    A trial depends only on (config, seed, t), so who draws it does not change a bit."""
+
+    def __init__(self, config, seed, trials, with_skills):
+        self._args = (config, seed, with_skills)
+        self._locks = [threading.Lock() for _ in range(trials)]
+        self.trials: list[Trial | None] = [None] * trials
+
+    def get(self, t: int) -> tuple[Trial, bool]:
+        """Trial ``t`` and whether this call drew it."""
+        trial = self.trials[t]
+        if trial is not None:
+            return trial, False
+        with self._locks[t]:
+            if self.trials[t] is not None:
+                return self.trials[t], False
+            config, seed, with_skills = self._args
+            self.trials[t] = prepare_trial(config, seed, t, with_skills)
+            return self.trials[t], True
+
+
+def run_protocol(
+    config: PaperConfig | None = None,
+    methods: Sequence[str] = METHODS,
+    trials: int = 30,
+    experiments: int = 10,
+    seed: int = 0,
+    workers: int | None = None,
+    progress: bool | Callable[[int, int], None] = False,
+) -> Results:
+    """Run the protocol of Sec. IV-B: ``trials`` x ``experiments`` learning runs of each method.
+
+    Parameters
+        config: the settings (default :class:`PaperConfig`).
+        methods: any of ``"q_learning"``, ``"options"``, ``"proposed"``.
+        trials, experiments: 30 and 10 in the paper.
+        seed: master seed; the same seed gives the same bits for any ``workers``.
+        workers: threads (the kernels release the GIL); ``None`` uses every core.
+        progress: ``True`` shows a tqdm bar; a callable gets ``(done, total)``.
+
+    Returns
+        :class:`Results` with arrays ``[method, trial, experiment, episode]``.
+    """
+    config, methods, trials, experiments, seed, workers = check_run(
+        config, methods, trials, experiments, seed, workers
+    )
+
+    shape = (len(methods), trials, experiments, config.episodes)
+    arrays = {name: np.zeros(shape, dtype=DTYPES[name]) for name in METRICS}
+    arrays["intrinsic"].fill(np.nan)
+    tasks = [
+        (mi, t, x) for t in range(trials) for x in range(experiments) for mi in range(len(methods))
+    ]
+    total = trials + len(tasks)
+    bar, report = _progress(progress, total)
+    started = time.perf_counter()
+    done = 0
+
+    on_demand = _TrialsOnDemand(config, seed, trials, _needs_skills(methods))
+    # one control row per experiment (see skillpaper.engine.records): column 0 stops the
+    # kernels, column 1 counts their episodes
+    controls = new_control(len(tasks))
+
+    def experiment_task(i):
+        mi, t, x = tasks[i]
+        trial, drawn = on_demand.get(t)
+        out = run_experiment(methods[mi], config, trial, seed, x, controls[i])
+        for name in METRICS:
+            arrays[name][mi, t, x] = out[name]
+        return 1 + drawn
+
+    try:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            for units in pool.map(experiment_task, range(len(tasks))):
+                done += units
+                report(done)
+    finally:
+        if bar is not None:
+            bar.close()
+    prepared = on_demand.trials
+
+    n_sk = config.n_skills if _needs_skills(methods) else 0
+    skill_lengths = np.zeros((trials, n_sk), dtype=np.int32)
+    skill_M = np.zeros((trials, n_sk), dtype=np.float64)
+    for t, tr in enumerate(prepared):
+        for k, sk in enumerate(tr.skills):
+            skill_lengths[t, k] = sk.length
+            skill_M[t, k] = sk.M
+    from .. import __version__
+    from . import code_fingerprint
+
+    return Results(
+        config=config,
+        methods=methods,
+        seed=seed,
+        shortest_path=np.array([tr.shortest_path for tr in prepared], dtype=np.int32),
+        skill_lengths=skill_lengths,
+        skill_M=skill_M,
+        meta={
+            "version": __version__,
+            "code": code_fingerprint(),
+            "trials": trials,
+            "experiments": experiments,
+            "workers": workers,
+            "elapsed_seconds": round(time.perf_counter() - started, 3),
+        },
+        **arrays,
+    )
+
+
+def _progress(progress, total):
+    if callable(progress):
+        return None, lambda done: progress(done, total)
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, desc="trials + experiments", unit="run")
+        return bar, lambda done: bar.update(done - bar.n)
+    return None, lambda done: None
