@@ -53,6 +53,12 @@ bibtex_bibfiles:
   - references.bib
 
 #######################################################################################
+# LaTeX: no PDF is built. sphinx-jupyterbook-latex is off because it turns Sphinx's numfig
+# on, which would number the book's own figures 1, 2, ... beside the paper's Fig. 3-11.
+latex:
+  use_jupyterbook_latex: false
+
+#######################################################################################
 # HTML
 repository:
   url: https://github.com/skillpaper/skillpaper  # placeholder; no repository buttons are shown
@@ -85,3 +91,5 @@ sphinx:
     bibtex_default_style: alpha     # author-initials+year labels, stable whatever the citation order
     html_theme_options:
       use_download_button: true
+    html_static_path: [book/_static]   # the book's own CSS (phone layout: wide content scrolls in its box)
+    html_css_files: [skillpaper.css]

@@ -794,7 +794,7 @@ def plot_growth(result: dict, title_suffix: str = ""):
     per experiment and per step against the room size."""
     import matplotlib.pyplot as plt
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4))
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.8, 8.4))  # stacked for the book's column
     g = result["growth_runs"]
     x = np.array([r["runs"] for r in g])
     xs = np.linspace(0, x.max(), 50)
@@ -828,7 +828,7 @@ def plot_growth(result: dict, title_suffix: str = ""):
     ax2.set_ylim(0, 1.6 * top)
     h1, l1 = ax2.get_legend_handles_labels()
     h2, l2 = ax3.get_legend_handles_labels()
-    ax2.legend(h1 + h2, l1 + l2, loc="upper left", fontsize="small")
+    ax2.legend(h1 + h2, l1 + l2, loc="upper left")
     ax2.set_title("(b) against the room size (Q-learning, step limit 300)")
     fig.suptitle("Growth of the compute cost" + title_suffix)
     fig.tight_layout()

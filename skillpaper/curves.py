@@ -13,17 +13,12 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from .figures import METHOD_COLORS
 from .protocol import Results
 from .stats import METHOD_LABELS, bootstrap_band
 
 __all__ = ["METHOD_COLORS", "METHOD_LABELS", "figure_9", "figure_10", "figure_11"]
 
-#: One colour per method in every figure (Okabe-Ito palette, colour-blind safe).
-METHOD_COLORS = {
-    "q_learning": "#0072B2",
-    "options": "#E69F00",
-    "proposed": "#009E73",
-}
 
 _SHORTEST = dict(color="0.3", linestyle="--", linewidth=1.0)
 
@@ -99,41 +94,60 @@ def figure_10(results: Results, seed: int = 0) -> Figure:
 
 def figure_11(results: Results, seed: int = 0, mark_episode: int | None = 200) -> Figure:
     """Fig. 11: intrinsic reward per skill execution (eq. (7)) of the proposed method, mean
-    over trials with a 95% bootstrap band (left); skill executions per episode (right).
+    over trials with a 95% bootstrap band (top); skill executions per episode (bottom).
 
+    The reward axis runs from 0 to the ceiling r_p of eq. (7) (``config.r_p``, dashed), so
+    the size of the rise is seen against what eq. (7) allows; an inset zooms on the curve.
     ``mark_episode`` draws a dotted line where the paper places the stagnation ("from around
     200 episode", Sec. IV-B); ``None`` or a value beyond the episodes draws none."""
+    import warnings
+
     m = "proposed"
     i = results.index(m)
     x = _episodes(results)
     color = METHOD_COLORS[m]
-    fig = Figure(figsize=(11.0, 4.2), layout="constrained")
-    left, right = fig.subplots(1, 2)
-    _band_plot(left, x, results.trial_curves("intrinsic")[i], color, METHOD_LABELS[m], seed)
-    _band_plot(right, x, results.trial_curves("executions")[i], color, METHOD_LABELS[m], seed)
-    if mark_episode is not None and 0 < mark_episode < results.episodes:
-        for ax in (left, right):
+    r_p = float(results.config.r_p)
+    reward = results.trial_curves("intrinsic")[i]
+    fig = Figure(figsize=(6.8, 7.2), layout="constrained")
+    top, bottom = fig.subplots(2, 1, height_ratios=(1.25, 1))
+    _band_plot(top, x, reward, color, METHOD_LABELS[m], seed)
+    _band_plot(bottom, x, results.trial_curves("executions")[i], color, METHOD_LABELS[m], seed)
+    top.axhline(r_p, color="0.3", ls="--", lw=1.0, label=f"ceiling $r_p^{{int}}$ = {r_p:g}")
+    marks = mark_episode is not None and 0 < mark_episode < results.episodes
+    if marks:
+        for ax in (top, bottom):
             ax.axvline(
                 mark_episode, color="0.5", linestyle=":", linewidth=1.0,
                 label=f"episode {mark_episode}",
             )  # fmt: skip
-    left.set(
+    top.set(
         title="Intrinsic reward per one skill execution",
         xlabel="Episode",
-        ylabel="Intrinsic reward per one skill execution",
+        ylabel="Intrinsic reward",
         xlim=(0, results.episodes - 1),
+        ylim=(0, 1.08 * r_p if r_p > 0 else 1.0),
     )
-    right.set(
+    bottom.set(
         title="Skill executions per episode",
         xlabel="Episode",
         ylabel="Skill executions",
         xlim=(0, results.episodes - 1),
         ylim=(0, None),
     )
-    for ax in (left, right):
-        ax.legend(loc="lower right" if ax is left else "upper right")
+    top.legend(loc="lower left", ncols=3 if marks else 2)
+    bottom.legend(loc="upper right")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(reward, axis=0)
+    if np.isfinite(mean).any():
+        inset = top.inset_axes((0.45, 0.32, 0.52, 0.36))
+        _band_plot(inset, x, reward, color, None, seed)
+        lo, hi = np.nanmin(mean), np.nanmax(mean)
+        pad = max(0.15 * (hi - lo), 1e-3)
+        inset.set(xlim=(0, results.episodes - 1), ylim=(lo - pad, hi + pad))
+        inset.set_title("zoom (same curve)", fontsize=10)
+        inset.tick_params(labelsize=10)
     fig.suptitle(
-        f"Fig. 11: intrinsic reward of the proposed method, mean over {results.trials} trials "
-        "(95% bootstrap band)"
+        f"Fig. 11: intrinsic reward of the proposed method, mean over {results.trials} trials"
     )
     return fig

@@ -27,6 +27,7 @@ is given or on a new figure.
 from __future__ import annotations
 
 import numpy as np
+from cycler import cycler
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
@@ -35,6 +36,12 @@ from .environment import ACTION_DELTAS, ACTION_NAMES, Room
 
 __all__ = [
     "OBSTACLE_COLOR",
+    "METHOD_COLORS",
+    "VARIANT_COLORS",
+    "BOOK_RC",
+    "COLUMN_WIDTH",
+    "book_style",
+    "variant_name",
     "plot_room",
     "plot_policy",
     "sensor_table",
@@ -51,10 +58,114 @@ __all__ = [
     "action_string",
     "shortest_path_cells",
     "plot_visit_maps",
+    "plot_paired_trials",
+    "figure_1_schematic",
+    "figure_2_schematic",
+    "figure_5_schematic",
 ]
 
 #: Obstacles are "depicted as green box" (Sec. II).
 OBSTACLE_COLOR = "#4daf4a"
+
+#: One colour per learner in every figure of the book (Okabe-Ito, colour-blind safe).
+METHOD_COLORS = {
+    "q_learning": "#0072B2",
+    "options": "#E69F00",
+    "proposed": "#009E73",
+}
+
+#: Colours of the variants of a sweep (Paul Tol's "muted" scheme without its blue, green and
+#: teal): never a learner's colour, so a colour means one thing on every figure.
+VARIANT_COLORS = ("#882255", "#CC6677", "#332288", "#DDCC77", "#AA4499", "#999933", "#88CCEE")
+
+#: Colours of the two paths of Figs. 3-4 (the paper's red and blue lines).
+RED, BLUE = "#D55E00", "#332288"
+
+#: Arrows of a policy (Fig. 8).
+POLICY_COLOR = "#332288"
+
+#: Matplotlib settings of the book's figures. They are drawn for a column of about 700 px:
+#: 6.8 inches wide, the smallest text 10 pt (13 px in an SVG shown at its natural size, 80 %
+#: of the 16 px body text).
+BOOK_RC = {
+    "figure.figsize": (6.8, 4.0),
+    "font.size": 11,
+    "axes.titlesize": 11,
+    "axes.labelsize": 11,
+    "xtick.labelsize": 10,
+    "ytick.labelsize": 10,
+    "legend.fontsize": 10,
+    "legend.title_fontsize": 10,
+    "figure.titlesize": 12,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "svg.fonttype": "none",
+    "axes.prop_cycle": cycler(color=list(VARIANT_COLORS)),
+    "font.family": ["DejaVu Sans", "sans-serif"],
+}
+
+#: Width in inches of a figure that fills the book's column.
+COLUMN_WIDTH = 6.8
+
+
+#: Reader's names of the alternatives the book runs (:func:`variant_name`); a setting not
+#: listed is shown as ``field = value``.
+VARIANT_NAMES = {
+    ("reward_rule", "exclusive"): "one reward per step (exclusive)",
+    ("odometer_origin", "skill_start"): "odometer from the skill's start",
+    ("odometer_metric", "manhattan"): "Manhattan odometer",
+    ("feature_split", "ceil"): "half point rounded up",
+    ("skill_acceptance", "shortest"): "skills accepted on a shortest path",
+    ("skill_source", "random"): "random skills (M_Λ kept)",
+    ("skill_source", "other_goal"): "skills for another goal",
+    ("option_termination", "area_exit"): "options end only on leaving the area",
+    ("options_share_rooms", False): "options from other rooms than the skills",
+    ("skill_execution", "until_deviation"): "skill ends at a deviation",
+    ("cut_short_intrinsic", "zero"): "r_int = 0 when cut short",
+    ("skill_value_extrinsic", False): "without R_Λ in eq. (5)",
+    ("skill_value_bootstrap", False): "without the bootstrap of eq. (5)",
+    ("singular_handling", "ridge"): "ridge inverse",
+}
+
+#: Symbols of numeric settings in :func:`variant_name`.
+_SYMBOLS = {
+    "beta": "β", "rho": "ρ", "r_p": "r_p", "n_obstacles": "obstacles", "n_skills": "skills",
+    "ridge_eps": "ε", "pinv_rcond": "pinv cut-off", "skill_episodes": "acquisition episodes",
+    "tau_episode_origin": "first episode of the τ schedule",
+}  # fmt: skip
+
+
+def variant_name(changes) -> str:
+    """A reader's name for a variant given as its changes to :class:`PaperConfig`, e.g.
+    ``{"rho": 1.0}`` -> ``"ρ = 1"``, ``{}`` -> ``"paper's setting"`` (never a raw config
+    string such as ``skill_value_extrinsic=False``)."""
+    if not changes:
+        return "paper's setting"
+    parts = []
+    for field, value in changes.items():
+        if (field, value) in VARIANT_NAMES:
+            parts.append(VARIANT_NAMES[field, value])
+        elif isinstance(value, float | int) and not isinstance(value, bool):
+            parts.append(f"{_SYMBOLS.get(field, field)} = {value:g}")
+        else:
+            parts.append(f"{field} = {value}")
+    return ", ".join(parts)
+
+
+def book_style(svg: bool = True) -> None:
+    """Use the book's figure settings (:data:`BOOK_RC`) and, in IPython, show figures as
+    SVG (sharp at any width). Called once at the top of each chapter."""
+    import matplotlib as mpl
+
+    mpl.rcParams.update(BOOK_RC)
+    if svg:
+        try:
+            from matplotlib_inline.backend_inline import set_matplotlib_formats
+        except ImportError:  # pragma: no cover - outside Jupyter
+            return
+        set_matplotlib_formats("svg")
+
+
 WALL_COLOR = "0.55"
 _ARROWS = "↑→↓←"
 
@@ -89,7 +200,7 @@ def plot_room(
     paths=(),
     title: str | None = None,
     label: str | None = None,
-    color: str = "#d62728",
+    color: str = RED,
     linestyle: str = "-",
     show_start: bool = True,
     show_goal: bool = True,
@@ -176,11 +287,9 @@ def plot_room(
     if title:
         ax.set_title(title)
     if legend == "below":
-        ax.legend(
-            handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize=8
-        )
-    elif legend:
-        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2)
+    elif legend:  # True or "right"
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 
@@ -192,7 +301,7 @@ def plot_policy(
     cells=None,
     random_cells=(),
     title: str | None = None,
-    color: str = "#1f77b4",
+    color: str = POLICY_COLOR,
     width: float = 0.01,
 ):
     """Draw a deterministic policy as an arrow field: one arrow per free cell of ``cells``
@@ -255,23 +364,23 @@ def sensor_table(room: Room, path, origin=None, metric: str = "euclidean"):
 def plot_sensors(table, title: str = "Sensor readings along the path"):
     """Two panels over the reading index t: the odometer xi_1, and the four range readings
     with their sum xi_2 (from :func:`sensor_table`). Returns the Figure."""
-    fig = Figure(figsize=(8.0, 3.4), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2)
+    fig = Figure(figsize=(COLUMN_WIDTH, 6.2), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     t = table["t"].to_numpy()
     ax1.plot(t, table["xi_1"], "o-", color="k", label=r"$\xi_1$ (odometer)")
-    ax1.set(xlabel="reading t (0 = start cell)", ylabel=r"$\xi_1$ (cells from the start)")
+    ax1.set(xlabel="reading t (0 = start cell)", ylabel=r"$\xi_1$ (cells from start)")
     ax1.set_title(r"Odometer $\xi_1$")
-    ax1.legend(loc="upper left", fontsize=8)
+    ax1.legend(loc="upper left")
     bottom = np.zeros(len(t))
     for name in ACTION_NAMES:
         vals = table[f"range {name}"].to_numpy()
-        ax2.bar(t, vals, bottom=bottom, width=0.7, label=f"range {name}", alpha=0.85)
+        ax2.bar(t, vals, bottom=bottom, width=0.7, label=f"range {name}", alpha=0.9)
         bottom = bottom + vals
     ax2.plot(t, table["xi_2"], "o-", color="k", label=r"$\xi_2$ (sum)")
     ax2.set(xlabel="reading t (0 = start cell)", ylabel="free cells (stacked readings)")
     ax2.set_ylim(0, max(8.0, float(table["xi_2"].max())) + 0.5)
     ax2.set_title(r"Range readings and $\xi_2$")
-    ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(title)
     return fig
 
@@ -288,8 +397,30 @@ def _xi_panel(ax, paths_styles, which: int, ylabel: str):
         (line,) = ax.plot(np.arange(len(xi)), xi[:, which], marker=".", **style)
         ax.axvline(half_split(len(xi)) - 0.5, color=line.get_color(), ls=":", lw=0.8)
     ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"split $\Xi_a$ | $\Xi_b$")
-    ax.set(xlabel="reading t (0 = initial state)", ylabel=ylabel)
-    ax.legend(fontsize=7)
+    ax.set(xlabel="reading t", ylabel=ylabel)
+    ax.legend(loc="best")
+
+
+def _paths_figure(room, styles, title, room_title, xi_titles):
+    """The layout of Figs. 3 and 4 for the book's column: the room and its paths on top, the
+    xi_1 and xi_2 sequences side by side below. ``styles``: ``(path, style)`` pairs as for
+    :func:`plot_room` (``offset`` shifts a path to keep overlapping lines apart)."""
+    fig = Figure(figsize=(COLUMN_WIDTH, 8.6), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=(1.35, 1))
+    ax0 = top.add_subplot()
+    plot_room(
+        room, ax0, paths=styles, show_goal=False, title=room_title, arrows=True,
+        legend="right",
+    )  # fmt: skip
+    ax1, ax2 = bottom.subplots(1, 2)
+    plain = [(p, {k: v for k, v in st.items() if k != "offset"}) for p, st in styles]
+    _xi_panel(ax1, plain, 0, r"$\xi_1$ (distance from the initial state)")
+    _xi_panel(ax2, plain, 1, r"$\xi_2$ (sum of range readings)")
+    ax1.set_title(xi_titles[0])
+    ax2.set_title(xi_titles[1])
+    ax2.get_legend().remove()
+    fig.suptitle(title)
+    return fig
 
 
 def figure_3(paths=None, **m_kwargs):
@@ -300,23 +431,14 @@ def figure_3(paths=None, **m_kwargs):
 
     room, red, blue = figure_3_paths() if paths is None else paths
     M1, M2 = red.M(**m_kwargs), blue.M(**m_kwargs)
-    fig = Figure(figsize=(12.0, 4.8), layout="constrained")
-    ax0, ax1, ax2 = fig.subplots(1, 3, width_ratios=(1.1, 1, 1))
     styles = [
-        (red, {"color": "#d62728", "label": f"red path, $M_1$ = {M1:.3f}", "offset": -0.08}),
-        (blue, {"color": "#1f77b4", "label": f"blue path, $M_2$ = {M2:.3f}", "offset": 0.08}),
+        (red, {"color": RED, "label": f"red path\n$M_1$ = {M1:.3f}", "offset": -0.08}),
+        (blue, {"color": BLUE, "label": f"blue path\n$M_2$ = {M2:.3f}", "offset": 0.08}),
     ]
-    plot_room(
-        room, ax0, paths=styles, show_goal=False, title="Room and paths", arrows=True,
-        legend="below",
+    return _paths_figure(
+        room, styles, "Fig. 3: symmetric trajectories", "Room and paths",
+        (r"$\xi_1$: equal", r"$\xi_2$: $\xi_2^{blue} = 2\,\xi_2^{red} - 8$"),
     )  # fmt: skip
-    ps = [(p, {k: v for k, v in s.items() if k != "offset"}) for p, s in styles]
-    _xi_panel(ax1, ps, 0, r"$\xi_1$ (distance from the initial state)")
-    ax1.set_title(r"$\xi_1$: equal")
-    _xi_panel(ax2, ps, 1, r"$\xi_2$ (sum of range readings)")
-    ax2.set_title(r"$\xi_2$: different; $\xi_2^{blue} = 2\,\xi_2^{red} - 8$")
-    fig.suptitle("Fig. 3: symmetric trajectories")
-    return fig
 
 
 def figure_4(paths=None, no_walk=None, **m_kwargs):
@@ -328,25 +450,17 @@ def figure_4(paths=None, no_walk=None, **m_kwargs):
     room, shorter, longer = figure_4_paths() if paths is None else paths
     red = figure_3_paths()[1] if no_walk is None else no_walk
     M1, M3, M4 = red.M(**m_kwargs), longer.M(**m_kwargs), shorter.M(**m_kwargs)
-    fig = Figure(figsize=(12.0, 4.8), layout="constrained")
-    ax0, ax1, ax2 = fig.subplots(1, 3, width_ratios=(1.1, 1, 1))
     styles = [
-        (red, {"color": "0.6", "lw": 1.2, "label": f"no walk-around, $M_1$ = {M1:.3f}"}),
-        (shorter, {"color": "#d62728", "ls": "--", "label": f"shorter, $M_4$ = {M4:.3f}"}),
-        (longer, {"color": "#1f77b4", "ls": "--", "label": f"longer, $M_3$ = {M3:.3f}"}),
+        (red, {"color": "0.6", "lw": 1.2, "label": f"no walk-around\n$M_1$ = {M1:.3f}"}),
+        (shorter, {"color": RED, "ls": "--", "label": f"shorter\n$M_4$ = {M4:.3f}"}),
+        (longer, {"color": BLUE, "ls": "--", "label": f"longer\n$M_3$ = {M3:.3f}"}),
     ]
     offsets = (0.0, -0.08, 0.08)
-    drawn = [(p, s | {"offset": o}) for (p, s), o in zip(styles, offsets, strict=True)]
-    plot_room(
-        room, ax0, paths=drawn,
-        show_goal=False, title="Room and walk-around paths", legend="below",
+    drawn = [(p, st | {"offset": o}) for (p, st), o in zip(styles, offsets, strict=True)]
+    return _paths_figure(
+        room, drawn, "Fig. 4: asymmetric trajectories with a walk-around",
+        "Room and walk-around paths", (r"$\xi_1$", r"$\xi_2$"),
     )  # fmt: skip
-    _xi_panel(ax1, styles, 0, r"$\xi_1$ (distance from the initial state)")
-    ax1.set_title(r"$\xi_1$")
-    _xi_panel(ax2, styles, 1, r"$\xi_2$ (sum of range readings)")
-    ax2.set_title(r"$\xi_2$")
-    fig.suptitle("Fig. 4: asymmetric trajectories with a walk-around")
-    return fig
 
 
 def figure_3_4(**m_kwargs):
@@ -359,13 +473,13 @@ def figure_3_4(**m_kwargs):
     fig = Figure(figsize=(11.0, 5.4), layout="constrained")
     ax0, ax1 = fig.subplots(1, 2)
     fig3 = [
-        (red, {"color": "#d62728", "offset": -0.08, "label": f"red, $M_1$ = {M['1']:.3f}"}),
-        (blue, {"color": "#1f77b4", "offset": 0.08, "label": f"blue, $M_2$ = {M['2']:.3f}"}),
+        (red, {"color": RED, "offset": -0.08, "label": f"red, $M_1$ = {M['1']:.3f}"}),
+        (blue, {"color": BLUE, "offset": 0.08, "label": f"blue, $M_2$ = {M['2']:.3f}"}),
     ]
     fig4 = [
-        (shorter, {"color": "#d62728", "ls": "--", "offset": -0.08,
+        (shorter, {"color": RED, "ls": "--", "offset": -0.08,
                    "label": f"shorter, $M_4$ = {M['4']:.3f}"}),
-        (longer, {"color": "#1f77b4", "ls": "--", "offset": 0.08,
+        (longer, {"color": BLUE, "ls": "--", "offset": 0.08,
                   "label": f"longer, $M_3$ = {M['3']:.3f}"}),
     ]  # fmt: skip
     plot_room(room, ax0, paths=fig3, show_goal=False, legend="below")
@@ -382,7 +496,7 @@ def plot_m_magnitudes(table, paper_values=None, ax=None, title=None):
     from .paths import PAPER_M
 
     paper_values = PAPER_M if paper_values is None else paper_values
-    fig, ax = _new_axes(ax, figsize=(9.0, 4.2))
+    fig, ax = _new_axes(ax, figsize=(COLUMN_WIDTH, 4.8))
     variants = list(dict.fromkeys(table["variant"]))
     data = [np.maximum(table.loc[table["variant"] == v, "M"].to_numpy(), 1e-3) for v in variants]
     ax.boxplot(data, orientation="horizontal", whis=(0, 100), widths=0.6)
@@ -391,16 +505,16 @@ def plot_m_magnitudes(table, paper_values=None, ax=None, title=None):
     for name, val in sorted(paper_values.items(), key=lambda kv: kv[1]):
         if name == "M2":
             continue
-        ax.axvline(abs(val), color="#d62728", ls=":", lw=1)
+        ax.axvline(abs(val), color=RED, ls=":", lw=1)
         ax.text(
-            abs(val), len(variants) + 0.6, f"|{name}| = {abs(val):g}", color="#d62728",
-            rotation=90, ha="center", va="bottom", fontsize=7,
+            abs(val), len(variants) + 0.6, f"|{name}| = {abs(val):g}", color=RED,
+            rotation=90, ha="center", va="bottom", fontsize=10,
         )  # fmt: skip
-    ax.set_ylim(0.4, len(variants) + 2.3)
-    ax.plot([], [], color="#d62728", ls=":", label="magnitudes printed in the paper (Sec. II)")
+    ax.set_ylim(0.4, len(variants) + 3.0)
+    ax.plot([], [], color=RED, ls=":", label="magnitudes printed in the paper (Sec. II)")
     ax.set(xlabel="M (log scale; whiskers: min to max)", ylabel="variant of eq. (1)")
     ax.set_title(title or "Range of M over random grid paths")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left")
     return fig
 
 
@@ -429,7 +543,7 @@ def figure_6(trial=None, shortest_path: bool = False):
         path = shortest_path_cells(room)
     plot_room(
         room, ax, path=path, label=f"a shortest path ({trial.shortest_path} moves)",
-        color="#1f77b4", linestyle=":",
+        color="0.15", linestyle=":",
         title=f"Fig. 6: test room of trial {trial.index} ({len(room.obstacles)} obstacles)",
     )  # fmt: skip
     return fig
@@ -460,32 +574,38 @@ def figure_7(skill=None, index: int = 0, ax=None):
     arrows = action_string(skill.actions)
     fig, ax = _new_axes(ax, figsize=(5.6, 4.2))
     plot_room(
-        skill.room, ax, path=skill, label=f"skill {arrows}", color="#d62728", arrows=True,
+        skill.room, ax, path=skill, label=f"skill {arrows}", color=RED, arrows=True,
         title=f"Fig. 7: acquisition room, skill {index + 1}\n"
         f"$T_\\Lambda$ = {skill.length}, $M_\\Lambda$ = {skill.M:.3f}",
     )  # fmt: skip
     return fig
 
 
-def plot_skills(skills, ncols: int = 5, title: str = "Skills of a trial (Fig. 7 style)"):
+def plot_skills(skills, ncols: int = 3, title: str = "Skills of a trial (Fig. 7 style)"):
     """Small multiples in the style of Fig. 7: each skill's acquisition room and path, with
     its actions, T_Lambda, M_Lambda and acquisition episodes. Returns the Figure."""
     n = len(skills)
     ncols = min(ncols, n)
     nrows = -(-n // ncols)
-    fig = Figure(figsize=(2.9 * ncols, 3.3 * nrows), layout="constrained")
+    fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH / ncols * 1.3 * nrows), layout="constrained")
     axes = np.atleast_1d(fig.subplots(nrows, ncols)).ravel()
     for k, (ax, sk) in enumerate(zip(axes, skills, strict=False)):
         arrows = action_string(sk.actions)
         plot_room(
-            sk.room, ax, path=sk, color="#d62728", arrows=True, legend=(k == n - 1),
+            sk.room, ax, path=sk, color=RED, arrows=True, legend=False,
             label="skill path",
             title=f"skill {k + 1}: {arrows}\n$T_\\Lambda$={sk.length}, "
-            f"$M_\\Lambda$={sk.M:.3f}, {sk.episodes} ep.",
+            f"$M_\\Lambda$={sk.M:.2f}",
         )  # fmt: skip
-        ax.title.set_fontsize(9)
     for ax in axes[n:]:
         ax.set_axis_off()
+    if n < len(axes):  # the legend in the first empty panel
+        axes[n].legend(
+            handles=axes[0].get_legend_handles_labels()[0]
+            + [Patch(facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5, label="obstacle")],
+            labels=["skill path", "obstacle"],
+            loc="center",
+        )
     fig.suptitle(title)
     return fig
 
@@ -496,17 +616,17 @@ def plot_skill_distribution(skill_M, skill_lengths, title=None):
     length (8 moves from (1, 1) to (5, 5)) marked. Returns the Figure."""
     M = np.asarray(skill_M, dtype=float).ravel()
     T = np.asarray(skill_lengths).ravel()
-    fig = Figure(figsize=(9.0, 3.4), layout="constrained")
+    fig = Figure(figsize=(COLUMN_WIDTH, 3.4), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
-    ax1.hist(M, bins=30, color="#1f77b4", edgecolor="w", label=f"{M.size} skills")
+    ax1.hist(M, bins=30, color="0.35", edgecolor="w", label=f"{M.size} skills")
     ax1.set(xlabel=r"$M_\Lambda$", ylabel="skills", title=r"Invariant feature $M_\Lambda$")
-    ax1.legend(fontsize=8)
+    ax1.legend()
     lengths, counts = np.unique(T, return_counts=True)
-    ax2.bar(lengths, counts, width=0.8, color="#ff7f0e", label=f"{T.size} skills")
+    ax2.bar(lengths, counts, width=0.8, color="0.35", label=f"{T.size} skills")
     ax2.set_xticks(np.arange(min(8, lengths.min()), lengths.max() + 1, 1))
     ax2.axvline(8, color="k", ls=":", label="shortest possible (8)")
     ax2.set(xlabel=r"$T_\Lambda$ (actions)", ylabel="skills", title=r"Length $T_\Lambda$")
-    ax2.legend(fontsize=8)
+    ax2.legend()
     n_trials = np.asarray(skill_M).shape[0] if np.ndim(skill_M) == 2 else None
     fig.suptitle(title or f"Skills over {n_trials} trials")
     return fig
@@ -525,14 +645,14 @@ def figure_8(trial=None, area: int = 4, option: int = 0):
     trial = _default_trial(trial)
     room, opts = trial.room, trial.options
     size = room.size // 3
-    fig = Figure(figsize=(13.0, 6.4), layout="constrained")
-    sub = fig.subfigures(1, 2, width_ratios=(1.05, 1.6))
+    fig = Figure(figsize=(COLUMN_WIDTH, 11.6), layout="constrained")
+    sub = fig.subfigures(2, 1, height_ratios=(1.25, 1))
     ax0 = sub[0].add_subplot()
     goals = [(size * i + size, size * j + size) for j in range(3) for i in range(3)]
     _option_layer(ax0, room, trial, option, None, size, width=0.005)
     plot_room(
         room, ax0, areas=size, legend=False,
-        title=f"Nine areas (index 3j + i); option policy {option + 1} in every area",
+        title=f"Nine areas (index 3j + i)\noption policy {option + 1} in every area",
     )  # fmt: skip
     gx, gy = np.array(goals).T
     ax0.plot(gx, gy, "s", ms=9, mfc="none", mec="#9467bd", mew=2)
@@ -545,10 +665,10 @@ def figure_8(trial=None, area: int = 4, option: int = 0):
         handles=[
             Patch(facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5, label="obstacle"),
             Line2D([], [], marker="s", ls="", mfc="none", mec="#9467bd", mew=2, label="local goal"),
-            Line2D([], [], marker=r"$\rightarrow$", ls="", color="#1f77b4", label="option action"),
+            Line2D([], [], marker=r"$\rightarrow$", ls="", color=POLICY_COLOR, label="option action"),
             Line2D([], [], marker=r"$\rightarrow$", ls="", color="0.6", label="random action"),
         ],
-        loc="upper left", bbox_to_anchor=(0.0, -0.08), ncols=2, fontsize=8,
+        loc="upper left", bbox_to_anchor=(1.02, 1.0), ncols=1,
     )  # fmt: skip
     axes = sub[1].subplots(2, 3).ravel()
     i, j = area % 3, area // 3
@@ -606,6 +726,7 @@ def plot_visit_maps(
     title: str = "Actions taken in each cell",
     band: int | None = None,
     colorbar_label: str = "actions taken in the cell",
+    ncols: int = 2,
 ):
     """One map of ``room`` per learner, each cell coloured by how often an action was taken
     in it (log colour scale shared by the panels; cells never acted in are white), with the
@@ -621,6 +742,7 @@ def plot_visit_maps(
         band: if given, dashed lines bound the cells with ``|x - y| <= band`` (the band
             around the start-goal diagonal of
             :func:`skillpaper.exploration.diagonal_band`).
+        ncols: maps per row (two fit the book's column).
 
     Returns
         the Figure.
@@ -640,21 +762,249 @@ def plot_visit_maps(
     norm = LogNorm(vmin=positive.min(), vmax=positive.max())
     cmap = colormaps["magma"].with_extremes(bad="white")  # no green: obstacles stay visible
     n, w = room.size, room.width
-    fig = Figure(figsize=(4.4 * len(labels) + 1.2, 5.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(labels)))
+    ncols = max(1, min(ncols, len(labels)))
+    nrows = -(-len(labels) // ncols)
+    width = COLUMN_WIDTH if ncols > 1 else min(COLUMN_WIDTH, 5.6)
+    fig = Figure(figsize=(width, (width / ncols + 0.5) * nrows + 0.4), layout="constrained")
+    grid_axes = np.atleast_1d(fig.subplots(nrows, ncols)).ravel()
+    axes = grid_axes[: len(labels)]
+    for ax in grid_axes[len(labels) :]:
+        ax.set_axis_off()
     for k, (ax, label) in enumerate(zip(axes, labels, strict=True)):
         grid = np.ma.masked_less_equal(counts[k].reshape(w, w), 0)  # [y, x]
         image = ax.imshow(
             grid, origin="lower", extent=(-0.5, w - 0.5, -0.5, w - 0.5), cmap=cmap,
             norm=norm, interpolation="nearest", zorder=0,
         )  # fmt: skip
-        plot_room(room, ax, title=label, legend="below" if k == 0 else False)
+        plot_room(room, ax, title=label, legend=False)
         if band is not None:
             for sign in (-1, 1):
                 x = np.array([0.5, n + 0.5])
                 ax.plot(x, x + sign * (band + 0.5), color="w", ls="--", lw=1.0)
                 ax.plot(x, x + sign * (band + 0.5), color="k", ls=":", lw=1.0)
             ax.set(xlim=(-0.5, n + 1.5), ylim=(-0.5, n + 1.5))
-    fig.colorbar(image, ax=list(axes), label=colorbar_label, shrink=0.8)
+    handles = [
+        Patch(facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5, label="obstacle"),
+        Line2D([], [], marker="o", ls="", ms=9, mfc="none", mec="k", mew=2, label="start"),
+        Line2D([], [], marker="*", ls="", ms=12, color="gold", mec="k", label="goal"),
+    ]
+    if len(grid_axes) > len(labels):  # colour bar and legend in the first empty panel
+        spare = grid_axes[len(labels)]
+        cax = spare.inset_axes((0.05, 0.72, 0.9, 0.08))
+        fig.colorbar(image, cax=cax, orientation="horizontal", label=colorbar_label)
+        spare.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.05))
+    else:
+        fig.colorbar(image, ax=list(axes), label=colorbar_label, shrink=0.8, location="bottom")
+        fig.legend(handles=handles, loc="outside lower center", ncols=3)
     fig.suptitle(title)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------
+# The tested statistic (Sec. IV-B, SPEC §8; not a figure of the paper)
+# ---------------------------------------------------------------------------------------
+def plot_paired_trials(statistic, methods, *, ylabel="mean steps per episode", title=None):
+    """The statistic of the paired t-tests, one point per trial and method
+    (``statistic[method, trial]``, e.g. :func:`skillpaper.stats.trial_statistic`), with the
+    points of one trial joined across the methods (the pairing), and each method's mean over
+    trials as a bar. ``methods``: the method names, in the order of the rows. Returns the
+    Figure."""
+    from .stats import METHOD_LABELS
+
+    stat = np.asarray(statistic, dtype=float)
+    if stat.ndim != 2 or stat.shape[0] != len(methods):
+        raise ValueError(f"statistic of shape {stat.shape} needs one row per method {methods}")
+    fig = Figure(figsize=(COLUMN_WIDTH, 4.4), layout="constrained")
+    ax = fig.add_subplot()
+    x = np.arange(len(methods))
+    for trial in range(stat.shape[1]):
+        ax.plot(x, stat[:, trial], color="0.6", lw=0.8, alpha=0.7, zorder=1)
+    for k, m in enumerate(methods):
+        color = METHOD_COLORS.get(m, "0.3")
+        ax.scatter(np.full(stat.shape[1], x[k]), stat[k], s=22, color=color, zorder=2,
+                   edgecolor="w", linewidth=0.5)  # fmt: skip
+        ax.hlines(stat[k].mean(), x[k] - 0.28, x[k] + 0.28, color=color, lw=3, zorder=3)
+    ax.plot([], [], color="0.6", lw=0.8, label=f"one trial ({stat.shape[1]} in all)")
+    ax.plot([], [], color="0.2", lw=3, label="mean over trials")
+    ax.set_xticks(x, [METHOD_LABELS.get(m, m) for m in methods])
+    ax.set(xlabel="method", ylabel=ylabel, ylim=(0, None), xlim=(-0.5, len(methods) - 0.5))
+    ax.set_title(title or "The paired statistic: each trial's mean steps, by method")
+    ax.legend(loc="upper right")
+    return fig
+
+
+# ---------------------------------------------------------------------------------------
+# Schematics of the paper's Figs. 1, 2 and 5 (Sec. I-III)
+# ---------------------------------------------------------------------------------------
+def _box(ax, xy, w, h, text, face="white", edge="0.2", size=11, weight="normal"):
+    from matplotlib.patches import FancyBboxPatch
+
+    ax.add_patch(
+        FancyBboxPatch(
+            (xy[0] - w / 2, xy[1] - h / 2), w, h, boxstyle="round,pad=0.02,rounding_size=0.04",
+            facecolor=face, edgecolor=edge, lw=1.2,
+        )
+    )  # fmt: skip
+    ax.text(xy[0], xy[1], text, ha="center", va="center", fontsize=size, weight=weight)
+
+
+def _arrow(ax, a, b, text=None, color="0.2", offset=(0.0, 0.0), style="-|>", rad=0.0, size=10):
+    from matplotlib.patches import FancyArrowPatch
+
+    ax.add_patch(
+        FancyArrowPatch(
+            a, b, arrowstyle=style, mutation_scale=14, color=color, lw=1.4,
+            connectionstyle=f"arc3,rad={rad}", shrinkA=2, shrinkB=2,
+        )
+    )  # fmt: skip
+    if text:
+        mid = ((a[0] + b[0]) / 2 + offset[0], (a[1] + b[1]) / 2 + offset[1])
+        ax.text(*mid, text, ha="center", va="center", fontsize=size, color=color,
+                bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})  # fmt: skip
+
+
+def figure_1_schematic(config=None):
+    """A schematic of the paper's Fig. 1, "Framework of proposed method" (Sec. I-A, III):
+    the action value Q(s, a) learned by Q-learning (eq. (4)) from the extrinsic reward, the
+    skill value Q_Lambda(s, Lambda) learned in the SMDP sense (eq. (5)) from the intrinsic
+    reward (eq. (7)), the skill's discounted extrinsic reward R_Lambda (eq. (6)) and Q, and
+    the bias of eq. (8) from Q_Lambda on the soft-max choice of actions. The parameters shown
+    are ``config``'s (default: the paper's). Our drawing: the paper's figure is not
+    available to us, only its caption and the text around it."""
+    from .config import PaperConfig
+
+    cfg = PaperConfig() if config is None else config
+    fig = Figure(figsize=(COLUMN_WIDTH, 5.8), layout="constrained")
+    ax = fig.add_subplot()
+    ax.set(xlim=(0, 10), ylim=(0, 7.6), aspect="equal")
+    ax.set_axis_off()
+    green = METHOD_COLORS["proposed"]
+    _box(ax, (5.2, 0.7), 9.2, 1.0, "environment: the test room (Sec. IV-A)", face="#F2F2F2")
+    _box(ax, (2.7, 3.3), 3.4, 1.2, "action value $Q(s, a)$\nQ-learning, eq. (4)", face="#DDEEFF")
+    _box(
+        ax, (7.7, 3.3), 3.8, 1.2, "skill value $Q_\\Lambda(s, \\Lambda)$\nSMDP, eq. (5)",
+        face="#DDF2EA",
+    )  # fmt: skip
+    _box(
+        ax, (2.7, 6.5), 3.4, 1.2,
+        f"soft-max choice of $a$\n$\\tau = {cfg.tau0:g}\\,e^{{-e/{cfg.tau_decay:g}}}$",
+    )  # fmt: skip
+    _box(
+        ax, (7.7, 6.5), 3.8, 1.2,
+        f"{cfg.n_skills} skills $\\Lambda = (A_\\Lambda, M_\\Lambda)$\nfrom past tasks",
+        face="#FFF5D6",
+    )  # fmt: skip
+    _arrow(ax, (2.7, 3.9), (2.7, 5.9), "values")
+    _arrow(ax, (5.8, 6.5), (4.4, 6.5), "skill's action\n$a_\\Lambda(t_\\Lambda)$", offset=(0, 0.6))
+    _arrow(
+        ax, (5.8, 3.9), (4.4, 5.9), f"bias, eq. (8)\n$\\beta$ = {cfg.beta:g}", color=green,
+        offset=(0.35, -0.1),
+    )  # fmt: skip
+    _arrow(ax, (7.7, 5.9), (7.7, 3.9), "$M_\\Lambda$, $T_\\Lambda$")
+    _arrow(ax, (4.4, 3.3), (5.8, 3.3), "$\\max Q(s'', \\cdot)$", offset=(0, 0.35))
+    _arrow(ax, (0.7, 6.5), (0.7, 1.2))
+    _arrow(ax, (1.0, 6.5), (0.7, 6.5), style="-")
+    ax.text(0.5, 4.7, "action $a$", rotation=90, ha="center", va="center", fontsize=10)
+    _arrow(ax, (2.7, 1.2), (2.7, 2.7), "$r^{ext}$, $s'$")
+    _arrow(
+        ax, (7.7, 1.2), (7.7, 2.7),
+        f"$r^{{int}}$ (eq. (7), $\\rho$ = {cfg.rho:g}), $R_\\Lambda$ (eq. (6))",
+    )  # fmt: skip
+    ax.set_title("How the proposed method learns (after the paper's Fig. 1)")
+    return fig
+
+
+def figure_2_schematic(length: int = 8, sensor_range: int = 2):
+    """A schematic of the paper's Fig. 2, "Identifiable experiences accompanied by skill
+    execution" (Sec. II): a robot follows a wall on its left, and a second one the mirror
+    image, a wall on its right. The range readings differ direction by direction, but the
+    feature vector xi = (distance from the start, sum of the range readings) of the two runs
+    is the same, so eq. (1) cannot tell them apart: the two experiences are identified. Drawn
+    from the package's own rooms, sensors and feature (:class:`Room`,
+    :func:`skillpaper.paths.make_path`); our drawing of the paper's example."""
+    from .environment import RIGHT
+    from .paths import make_path
+
+    n = length + 5
+    wall_left = [(x, 4) for x in range(2, length + 4)]  # above the first corridor
+    wall_right = [(x, n - 3) for x in range(2, length + 4)]  # below the second one
+    room = Room(n, np.array(wall_left + wall_right), start=(2, 3), sensor_range=sensor_range)
+    left = make_path(room, (2, 3), [RIGHT] * length, "wall on the left")
+    right = make_path(room, (2, n - 2), [RIGHT] * length, "wall on the right")
+    fig = Figure(figsize=(COLUMN_WIDTH, 7.2), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=(1.3, 1))
+    ax0 = top.add_subplot()
+    plot_room(
+        room, ax0, paths=[
+            (left, {"color": RED, "label": f"wall on the left: M = {left.M():.3f}"}),
+            (right, {"color": BLUE, "label": f"wall on the right: M = {right.M():.3f}"}),
+        ], show_start=False, show_goal=False, arrows=True, legend="below",
+        title="Two runs along a wall, mirror images of each other",
+    )  # fmt: skip
+    ax1, ax2 = bottom.subplots(1, 2)
+    mid = length // 2
+    x = np.arange(4)
+    for k, (p, color) in enumerate(((left, RED), (right, BLUE))):
+        readings = room.range_readings(*p.cells[mid])
+        ax1.bar(x + (k - 0.5) * 0.38, readings, width=0.38, color=color, label=p.name)
+    ax1.set_xticks(x, [f"{_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)])
+    ax1.set(ylabel="free cells", ylim=(0, sensor_range + 1.5),
+            title=f"Readings at step {mid}: differ")  # fmt: skip
+    ax1.legend(loc="upper center", ncols=1)
+    t = np.arange(length + 1)
+    for p, color, ls in ((left, RED, "-"), (right, BLUE, "--")):
+        ax2.plot(t, p.xi[:, 1], color=color, ls=ls, marker=".", lw=2, label=p.name)
+    ax2.set(xlabel="reading t", ylabel=r"$\xi_2$ (sum of readings)",
+            title=r"$\xi_2$ (and $\xi_1$): equal", ylim=(0, 2 * sensor_range + 3.5))  # fmt: skip
+    ax2.legend(loc="upper center")
+    fig.suptitle("Identifiable experiences (after the paper's Fig. 2)")
+    return fig
+
+
+def figure_5_schematic(config=None, skill_values=(1.0, -1.0), q_values=(-0.3, -0.1, -0.4, -0.2),
+                       skill_action: int = 1, t_skill: int = 1):  # fmt: skip
+    """A schematic of the paper's Fig. 5, "Relationship between action value Q(s,a) and skill
+    value Q_Lambda(s,Lambda)" (Sec. III-B), computed with the package's own soft-max and the
+    bias of eq. (8): for one state with action values ``q_values`` (up, right, down, left),
+    the skill's action ``skill_action`` at step ``t_skill`` of the skill gets
+    beta gamma^-(t-1) Q_Lambda added for that one choice. Left: the values; right: the
+    selection probabilities at the initial temperature tau0, without and with the bias. One
+    row per value in ``skill_values``: a positive skill value makes the skill's action likelier,
+    a negative one less likely. Our drawing of the paper's figure."""
+    from .config import PaperConfig
+    from .softmax import softmax_probabilities
+
+    cfg = PaperConfig() if config is None else config
+    q = np.asarray(q_values, dtype=float)
+    fig = Figure(figsize=(COLUMN_WIDTH, 3.0 * len(skill_values) + 0.6), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(len(skill_values), 2))
+    x = np.arange(4)
+    names = [f"{_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)]
+    for (ax_q, ax_p), qs in zip(axes, skill_values, strict=True):
+        bias = cfg.beta * cfg.gamma ** (-(t_skill - 1)) * qs
+        biased = q.copy()
+        biased[skill_action] += bias
+        ax_q.bar(x, q, color="#B8CFE8", edgecolor="0.3", label="$Q(s, a)$")
+        ax_q.bar([skill_action], [bias], bottom=[q[skill_action]], color=METHOD_COLORS["proposed"],
+                 edgecolor="0.3", alpha=0.85, label="bias of eq. (8)")  # fmt: skip
+        ax_q.axhline(0, color="0.3", lw=0.8)
+        ax_q.set_xticks(x, names)
+        ax_q.set(ylabel="value", title=f"$Q_\\Lambda(s_\\Lambda, \\Lambda)$ = {qs:+g}: values")
+        ax_q.legend(loc="upper left" if qs > 0 else "lower right", fontsize=10)
+        p0 = softmax_probabilities(q, cfg.tau0)
+        p1 = softmax_probabilities(biased, cfg.tau0)
+        ax_p.bar(x - 0.2, p0, width=0.4, color="#B8CFE8", edgecolor="0.3", label="without bias")
+        ax_p.bar(x + 0.2, p1, width=0.4, color=METHOD_COLORS["proposed"], edgecolor="0.3",
+                 label="with bias")  # fmt: skip
+        ax_p.set_xticks(x, names)
+        ax_p.set(ylabel="probability", ylim=(0, 1.1), title=f"choice at $\\tau$ = {cfg.tau0:g}")
+        ax_p.legend(loc="upper right", fontsize=10)
+        ax_p.annotate(
+            f"{p0[skill_action]:.2f} → {p1[skill_action]:.2f}", (skill_action + 0.2, p1[skill_action]),
+            xytext=(0, 6), textcoords="offset points", ha="center", fontsize=10,
+        )  # fmt: skip
+    fig.suptitle(
+        f"How the skill value biases the choice of the skill's action ({_ARROWS[skill_action]}), "
+        f"β = {cfg.beta:g}\n(after the paper's Fig. 5)"
+    )
     return fig

@@ -158,3 +158,100 @@ def test_random_paths_are_self_avoiding():
     for p in P.random_paths(np.random.default_rng(2), 5, lengths=(5, 12)):
         assert len(set(p.states.tolist())) == p.length + 1
         assert 5 <= p.length <= 12
+
+
+# --- the book's figure style, palettes and reader's names ---------------------------------
+def test_book_style_sets_the_column_settings():
+    import matplotlib as mpl
+
+    F.book_style(svg=False)
+    assert mpl.rcParams["font.size"] >= 10 and mpl.rcParams["xtick.labelsize"] >= 10
+    assert tuple(mpl.rcParams["figure.figsize"]) == (F.COLUMN_WIDTH, 4.0)
+    cycle = [c["color"].upper() for c in mpl.rcParams["axes.prop_cycle"]]
+    assert not set(cycle) & {c.upper() for c in F.METHOD_COLORS.values()}
+
+
+def test_variant_palette_never_uses_a_methods_colour():
+    methods = {c.upper() for c in F.METHOD_COLORS.values()}
+    assert len(F.VARIANT_COLORS) >= 6
+    assert not methods & {c.upper() for c in F.VARIANT_COLORS}
+    assert F.BLUE.upper() not in methods and F.POLICY_COLOR.upper() not in methods
+
+
+@pytest.mark.parametrize(
+    ("changes", "name"),
+    [
+        ({}, "paper's setting"),
+        ({"rho": 1.0}, "ρ = 1"),
+        ({"beta": 0.25}, "β = 0.25"),
+        ({"skill_value_extrinsic": False}, "without R_Λ in eq. (5)"),
+        ({"singular_handling": "ridge", "ridge_eps": 1e-6}, "ridge inverse, ε = 1e-06"),
+        ({"n_obstacles": 60}, "obstacles = 60"),
+    ],
+)
+def test_variant_name(changes, name):
+    assert F.variant_name(changes) == name
+
+
+def test_every_alternative_of_a_choice_has_a_readers_name():
+    """No axis label or table row shows a raw ``field=value`` of a [choice] alternative."""
+    from skillpaper.config import CHOICES
+
+    for field, values in CHOICES.items():
+        default = getattr(PaperConfig(), field)
+        for value in values:
+            if value != default and not isinstance(value, int | float):
+                assert (field, value) in F.VARIANT_NAMES, (field, value)
+
+
+# --- the tested statistic and the schematics of Figs. 1, 2 and 5 -----------------------
+def test_paired_trials_joins_each_trial():
+    stat = np.array([[3.0, 4.0, 5.0, 6.0], [2.0, 2.5, 3.0, 3.5]])
+    fig = F.plot_paired_trials(stat, ["q_learning", "proposed"])
+    ax = fig.axes[0]
+    joined = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 2]
+    assert len(joined) == 4  # one line per trial, across the two methods
+    for line, trial in zip(joined, stat.T, strict=True):
+        np.testing.assert_array_equal(line.get_ydata(), trial)
+    _check_labelled(fig)
+    with pytest.raises(ValueError, match="one row per method"):
+        F.plot_paired_trials(stat, ["q_learning"])
+
+
+def test_figure_2_runs_are_identified_by_the_feature():
+    fig = F.figure_2_schematic()
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    m = [float(lab.rsplit("= ", 1)[1]) for lab in labels if "M =" in lab]
+    assert len(m) == 2 and m[0] == pytest.approx(m[1], rel=1e-12)
+    bars = [p.get_height() for p in fig.axes[1].patches]
+    left, right = bars[:4], bars[4:]
+    assert left != right and sum(left) == sum(right)  # readings differ, xi_2 equal
+
+
+def test_figure_5_bias_raises_or_lowers_the_skill_action():
+    fig = F.figure_5_schematic(skill_values=(1.0, -1.0))
+    notes = [t.get_text() for ax in fig.axes for t in ax.texts if "→" in t.get_text()]
+    (up0, up1), (down0, down1) = [tuple(map(float, n.split(" → "))) for n in notes]
+    assert up1 > up0 and down1 < down0
+
+
+def test_figure_1_schematic_names_the_equations():
+    fig = F.figure_1_schematic()
+    text = " ".join(t.get_text() for t in fig.axes[0].texts)
+    for eq in ("eq. (4)", "eq. (5)", "eq. (6)", "eq. (7)", "eq. (8)"):
+        assert eq in text
+    assert "β = 0.5" in text.replace("$\\beta$", "β")
+
+
+def test_figure_11_axis_shows_the_ceiling_r_p():
+    """Fig. 11's reward axis runs from 0 past r_p (issue: a 1.75-1.925 axis exaggerated a 5 %
+    rise); the ceiling is drawn."""
+    from test_stats import claims_results
+
+    from skillpaper.curves import figure_11
+
+    res = claims_results()
+    top = figure_11(res).axes[0]
+    low, high = top.get_ylim()
+    assert low == 0 and high >= res.config.r_p
+    assert any(np.allclose(ln.get_ydata(), res.config.r_p) for ln in top.get_lines())
