@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from .environment import ACTION_DELTAS, ACTION_NAMES, Room
+from .engine.environment import ACTION_DELTAS, ACTION_NAMES, Room
 
 __all__ = [
     "OBSTACLE_COLOR",
@@ -179,7 +179,7 @@ def _new_axes(ax, figsize=(5.0, 5.0)):
 
 def _path_cells(room: Room, path) -> np.ndarray:
     """Cells (x, y) of ``path``: a :class:`skillpaper.paths.GridPath`, a
-    :class:`skillpaper.skills.Skill` (its actions walked from the room's start), an array of
+    :class:`skillpaper.engine.skills.Skill` (its actions walked from the room's start), an array of
     flat states (1-D) or of cells (``(n, 2)``)."""
     if hasattr(path, "cells"):
         return np.asarray(path.cells)
@@ -344,7 +344,7 @@ def sensor_table(room: Room, path, origin=None, metric: str = "euclidean"):
     the sensor range, SPEC §2) and xi_2 (their sum). A :class:`pandas.DataFrame`."""
     import pandas as pd
 
-    from .skills import feature_sequence
+    from .engine.skills import feature_sequence
 
     cells = _path_cells(room, path)
     states = [room.state(x, y) for x, y in cells]
@@ -390,7 +390,7 @@ def plot_sensors(table, title: str = "Sensor readings along the path"):
 # ---------------------------------------------------------------------------------------
 def _xi_panel(ax, paths_styles, which: int, ylabel: str):
     """xi_1 or xi_2 against t, each path's half-point split (SPEC §3) marked."""
-    from .invariant_feature import half_split
+    from .engine.invariant_feature import half_split
 
     for p, style in paths_styles:
         xi = p.xi
@@ -525,7 +525,7 @@ def _default_trial(trial):
     if trial is not None:
         return trial
     from .config import PaperConfig
-    from .protocol import prepare_trial
+    from .engine.protocol import prepare_trial
 
     return prepare_trial(PaperConfig(), 0, 0)
 
@@ -922,7 +922,7 @@ def figure_2_schematic(length: int = 8, sensor_range: int = 2):
     is the same, so eq. (1) cannot tell them apart: the two experiences are identified. Drawn
     from the package's own rooms, sensors and feature (:class:`Room`,
     :func:`skillpaper.paths.make_path`); our drawing of the paper's example."""
-    from .environment import RIGHT
+    from .engine.environment import RIGHT
     from .paths import make_path
 
     n = length + 5
@@ -972,7 +972,7 @@ def figure_5_schematic(config=None, skill_values=(1.0, -1.0), q_values=(-0.3, -0
     row per value in ``skill_values``: a positive skill value makes the skill's action likelier,
     a negative one less likely. Our drawing of the paper's figure."""
     from .config import PaperConfig
-    from .softmax import softmax_probabilities
+    from .engine.softmax import softmax_probabilities
 
     cfg = PaperConfig() if config is None else config
     q = np.asarray(q_values, dtype=float)
