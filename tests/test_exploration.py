@@ -141,6 +141,7 @@ def test_plot_visit_maps_is_a_titled_figure(visits):
     maps = [ax for ax in fig.get_axes() if ax.get_title()]
     assert [ax.get_title() for ax in maps] == labels
     assert all(ax.get_xlabel() == "x" and ax.get_ylabel() == "y" for ax in maps)
-    assert any(ax.get_ylabel() for ax in fig.get_axes() if ax not in maps)  # the colour bar
+    others = [a for ax in fig.get_axes() for a in (ax, *ax.child_axes) if a not in maps]
+    assert any(a.get_ylabel() or a.get_xlabel() for a in others)  # the colour bar's label
     with pytest.raises(ValueError, match="one row per label"):
         plot_visit_maps(room, visits[:, 0].mean(axis=1), labels[:2])

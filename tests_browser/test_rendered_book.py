@@ -136,21 +136,28 @@ _SPEC_TEXT = """() => {
   return out;
 }"""
 
-# Wide tables and display equations that are cut off: wider than their box, and no box
-# between them and the article scrolls sideways.
-_CLIPPED = """(vw) => {
+# Wide tables and display equations that are cut off: content outside the viewport that no
+# scroll box within the viewport reaches (a box cannot scroll to content left of its edge).
+_CLIPPED = r"""(vw) => {
   const scrolls = e => ['auto', 'scroll'].includes(getComputedStyle(e).overflowX);
+  const inView = r => r.left >= -1 && r.right <= vw + 1;
+  const targets = [...document.querySelectorAll('article table')].map(t => [t, t]).concat(
+    [...document.querySelectorAll('article mjx-container[display="true"]')]
+      .map(c => [c, c.querySelector('mjx-math') || c]));
   const out = [];
-  const wide = [...document.querySelectorAll('article table, article mjx-container[display="true"]')];
-  for (const el of wide) {
+  for (const [el, content] of targets) {
     if (!el.checkVisibility()) continue;
-    const r = el.getBoundingClientRect();
-    if (el.scrollWidth <= el.clientWidth + 1 && r.right <= vw + 1) continue;
-    let box = el, ok = false;
-    for (; box && box.tagName !== 'ARTICLE'; box = box.parentElement) {
-      if (scrolls(box) && box.getBoundingClientRect().right <= vw + 1) { ok = true; break; }
+    const parts = [content, ...content.querySelectorAll('mjx-mtable, mjx-itable, mjx-table')];
+    const rects = parts.map(p => p.getBoundingClientRect());
+    const left = Math.min(...rects.map(r => r.left));
+    const right = Math.max(...rects.map(r => r.right), rects[0].left + content.scrollWidth);
+    if (left >= -1 && right <= vw + 1) continue;
+    let ok = false;
+    for (let box = el; box && box !== document.body; box = box.parentElement) {
+      const r = box.getBoundingClientRect();
+      if (scrolls(box) && inView(r)) { ok = left >= r.left - 1; break; }
     }
-    if (!ok) out.push(el.tagName.toLowerCase() + ': ' + el.innerText.slice(0, 60));
+    if (!ok) out.push(el.tagName.toLowerCase() + ': ' + el.innerText.replace(/\s+/g, '').slice(0, 40));
   }
   return out;
 }"""
