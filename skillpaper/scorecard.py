@@ -1248,7 +1248,7 @@ def mark_html(mark: str, key: str | None = None) -> str:
     claim = f' data-claim="{html.escape(key)}"' if key else ""
     return (
         f'<span class="sp-mark sp-mark-{_slug(mark)}"{claim} '
-        f'style="color:{colour};font-weight:600;white-space:nowrap">{icon}&nbsp;{mark}</span>'
+        f'style="color:{colour};font-weight:600">{icon}&nbsp;{mark}</span>'
     )
 
 
@@ -1276,13 +1276,13 @@ def _chapter_link(stem: str, linked: Iterable[str], anchor: str | None = None) -
 
 
 def to_markdown(card: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
-    """The scorecard as a Markdown (MyST) pipe table of five columns: #, the claim with its
-    source (a link to the chapter that shows it when the chapter is in ``linked``), what the
-    paper says (and, in italics, which part of the claim is our reading), what we find, and
-    the mark (:func:`mark_html`). Rows that cannot be reproduced by construction are
+    """The scorecard as a Markdown (MyST) pipe table of five columns: #, the mark
+    (:func:`mark_html`, second so that a narrow screen shows it), the claim with its source
+    (a link to the chapter that shows it when the chapter is in ``linked``), what the paper
+    says (and, in italics, which part of the claim is our reading) and what we find. Rows that cannot be reproduced by construction are
     numbered apart (C1, C2, ...), after the claims."""
     linked = tuple(linked)
-    head = "| # | Claim | The paper says | We find | Mark |\n|---|---|---|---|---|\n"
+    head = "| # | Mark | Claim | The paper says | We find |\n|---|---|---|---|---|\n"
     decided = card[card["mark"] != BY_CONSTRUCTION]
     apart = card[card["mark"] == BY_CONSTRUCTION]
     lines = []
@@ -1295,8 +1295,8 @@ def to_markdown(card: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> 
             if r.reading:
                 says += f"; *our reading: {_cell(r.reading)}*"
             lines.append(
-                f"| {prefix}{i} | {title} ({_cell(r.source)}) | {says} | {_cell(r.we_find)} | "
-                f"{mark_html(r.mark, r.key)} |"
+                f"| {prefix}{i} | {mark_html(r.mark, r.key)} | {title} ({_cell(r.source)}) | "
+                f"{says} | {_cell(r.we_find)} |"
             )
     return head + "\n".join(lines) + "\n"
 

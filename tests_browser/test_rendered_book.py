@@ -251,13 +251,14 @@ def test_intro_opens_with_the_summary_and_shows_both_scorecards(browser):
     assert page.exists(), "the introduction is not built"
     ctx, tab = _open(browser, page, DESKTOP)
     try:
-        summary = tab.locator("section#intro-summary")
+        # a MyST label "(intro-summary)=" renders as a span opening its section
+        summary = tab.locator("section#intro-summary, section:has(> span#intro-summary)")
         assert summary.count() == 1, "no summary section (id intro-summary) on the intro"
         top = summary.evaluate("e => e.getBoundingClientRect().top + window.scrollY")
         assert top < 900, f"the summary starts {top:.0f} px down, below the first screen"
         assert summary.locator("img").count() >= 1, "the summary has no figure"
         for section, what in (("sec-scorecard", "scorecard"), ("sec-findings", "findings")):
-            table = tab.locator(f"section#{section} table")
+            table = tab.locator(f"section#{section} table, section:has(> span#{section}) table")
             assert table.count() >= 1, f"no {what} table (in section {section})"
             rows = table.first.locator("tbody tr").count()
             assert rows >= 3, f"the {what} table has {rows} rows"
