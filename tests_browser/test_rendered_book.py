@@ -7,7 +7,9 @@ and asserts, page by page:
 - every image loaded, no internal link is broken, formulas are typeset, and no page shows a
   Python traceback or an error output cell;
 - at 1280 px every content image is shown at >= 65 % of its natural width, or is an SVG
-  (a bitmap drawn much wider than the column has unreadable text);
+  (a bitmap drawn much wider than the column has unreadable text); in an SVG figure (text
+  kept as text) the smallest text, sub- and superscripts aside, is shown at >= 80 % of the
+  body text's size;
 - no visible code cell contains ``glue(`` (glue and set-up cells are removed from the page,
   cells that draw are collapsed);
 - no figure caption carries a number of the book's own that reads like the paper's "Fig. N",
@@ -52,6 +54,8 @@ ERROR_MARKERS = ("Traceback (most recent call last)", "Error Traceback")
 DESKTOP, PHONE = 1280, 390
 #: A bitmap shown below this share of its natural width is drawn too wide for the column.
 MIN_IMAGE_SCALE = 0.65
+#: The smallest text of a figure, against the body text.
+MIN_TEXT_SHARE = 0.8
 #: How the paper numbers its figures ("Fig. 9"); a caption number of the book's own must not
 #: look like it.
 PAPER_FIG = re.compile(r"^\s*(Fig\.?|Figure)\s*\d+\b", re.IGNORECASE)
@@ -163,14 +167,25 @@ _CLIPPED = r"""(vw) => {
 }"""
 
 
+def _svg_text(path: Path) -> tuple[float, float] | None:
+    """(smallest font size, viewBox width) of an SVG written by matplotlib with text kept as
+    text; sizes that are 0.7 of another size (mathtext's sub- and superscripts) are left out.
+    ``None`` when the SVG has no text elements with a size."""
+    svg = path.read_text()
+    box = re.search(r'viewBox="[-\d.]+ [-\d.]+ ([\d.]+)', svg)
+    sizes = {float(x) for x in re.findall(r"font-size: ?([\d.]+)px", svg)}
+    base = {a for a in sizes if not any(abs(a - 0.7 * b) < 0.05 for b in sizes)}
+    if not box or not base:
+        return None
+    return min(base), float(box.group(1))
+
+
 def _spec_allowed(page: Path, href: str | None) -> bool:
-    """SPEC § is allowed only as a link to the interpretations page (a link within that
-    page, ``#...``, on the page itself)."""
-    if not href:
-        return False
-    if href.startswith("#"):
-        return page.stem == "interpretations"
-    return "interpretations" in urldefrag(href).url
+    """SPEC § is allowed only as a link to the interpretations page, and on that page itself,
+    which is where the reader learns what the items are."""
+    if page.stem == "interpretations":
+        return True
+    return bool(href) and "interpretations" in urldefrag(href).url
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.stem)
@@ -212,6 +227,17 @@ def test_page_at_desktop_width(browser, page: Path):
             if not urlparse(src).path.endswith(".svg") and shown < MIN_IMAGE_SCALE * natural
         ]
         assert not small, f"{page.name}: bitmaps scaled down below 65 %: {small}"
+        body = tab.evaluate(
+            "parseFloat(getComputedStyle(document.querySelector('article p')"
+            " || document.body).fontSize)"
+        )
+        tiny = []
+        for src, shown, _ in tab.evaluate(_IMAGES):
+            path = page.parent / unquote(urlparse(src).path)
+            text = _svg_text(path) if path.suffix == ".svg" and path.exists() else None
+            if text and text[0] * shown / text[1] < MIN_TEXT_SHARE * body:
+                tiny.append(f"{src}: {text[0] * shown / text[1]:.1f} px against {body} px")
+        assert not tiny, f"{page.name}: figure text below 80 % of the body text: {tiny}"
         # no plumbing on the page
         glued = [t[:80] for t in tab.evaluate(_CODE_CELLS) if "glue(" in t]
         assert not glued, f"{page.name}: visible code cells with glue(: {glued}"
@@ -251,13 +277,13 @@ def test_intro_opens_with_the_summary_and_shows_both_scorecards(browser):
     assert page.exists(), "the introduction is not built"
     ctx, tab = _open(browser, page, DESKTOP)
     try:
-        summary = tab.locator("section#intro-summary")
+        summary = tab.locator("section#intro-summary, section:has(> #intro-summary)")
         assert summary.count() == 1, "no summary section (id intro-summary) on the intro"
         top = summary.evaluate("e => e.getBoundingClientRect().top + window.scrollY")
         assert top < 900, f"the summary starts {top:.0f} px down, below the first screen"
         assert summary.locator("img").count() >= 1, "the summary has no figure"
         for section, what in (("sec-scorecard", "scorecard"), ("sec-findings", "findings")):
-            table = tab.locator(f"section#{section} table")
+            table = tab.locator(f"section#{section} table, section:has(> #{section}) table")
             assert table.count() >= 1, f"no {what} table (in section {section})"
             rows = table.first.locator("tbody tr").count()
             assert rows >= 3, f"the {what} table has {rows} rows"
