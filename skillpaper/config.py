@@ -155,7 +155,15 @@ class PaperConfig:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            _check_type(f.name, getattr(self, f.name), f.type)
+            # numpy scalars become Python ones and a real-valued field stores a float, so
+            # that beta=1 and beta=1.0 are one config (and one cache key)
+            object.__setattr__(self, f.name, _normalise(f.name, getattr(self, f.name), f.type))
+        for f in fields(self):
+            if f.type == "int" and getattr(self, f.name) > INT_LIMIT:
+                raise ValueError(
+                    f"{f.name}={getattr(self, f.name)!r} must be <= {INT_LIMIT} (2**31 - 1: "
+                    "counts are stored as 32-bit integers)"
+                )
         _positive_int("room_size", self.room_size, minimum=3)
         eligible = max(self.room_size - 2, 0) ** 2
         _count("n_obstacles", self.n_obstacles, eligible, "room_size")
@@ -203,6 +211,40 @@ class PaperConfig:
             raise ValueError(f"tau_episode_origin={self.tau_episode_origin!r} must be 0 or 1")
         _positive_int("episodes", self.episodes, minimum=1)
         _positive_int("max_steps", self.max_steps, minimum=1)
+        _room_fits("room_size", self.room_size)
+        _room_fits("skill_room_size", self.skill_room_size)
+        self._check_schedule("episodes", self.episodes)
+        if self.n_skills > 0:
+            self._check_schedule("skill_episodes", self.skill_episodes)
+            # An acquisition episode can reach the goal (skill_room_size, skill_room_size)
+            # from (1, 1) only if max_steps allows the 2 (skill_room_size - 1) moves of a
+            # shortest path in an empty room; otherwise acquisition never succeeds.
+            least = 2 * (self.skill_room_size - 1)
+            if self.max_steps < least:
+                raise ValueError(
+                    f"max_steps={self.max_steps} is too small for skill acquisition: an "
+                    f"acquisition room of skill_room_size={self.skill_room_size} needs at "
+                    f"least {least} steps from start to goal (or set n_skills=0)"
+                )
+
+    def _check_schedule(self, field_name: str, count: int) -> None:
+        """tau = tau0 exp(-e / tau_decay) must stay > 0 over the ``count`` episodes (a
+        temperature that underflows to 0 would divide by zero in the soft-max)."""
+        last = self.tau(count - 1)
+        if not last > 0:
+            # the first episode index at which tau underflows to 0
+            low, high = 0, count - 1
+            while low < high:
+                mid = (low + high) // 2
+                if self.tau(mid) > 0:
+                    low = mid + 1
+                else:
+                    high = mid
+            raise ValueError(
+                f"tau0={self.tau0!r}, tau_decay={self.tau_decay!r}: the temperature "
+                f"tau0 * exp(-e / tau_decay) underflows to 0 at episode {low}, within "
+                f"{field_name}={count}; raise tau_decay or lower {field_name}"
+            )
 
     # ------------------------------------------------------------------------------
     def replace(self, **changes) -> PaperConfig:
@@ -250,23 +292,45 @@ def field_doc(name: str) -> str:
     raise ValueError(f"unknown config field {name!r}; known: {field_names()}")
 
 
-_TYPES = {"int": int, "float": (int, float), "str": str, "bool": bool}
+#: Largest value of an integer field: per-episode counts are stored as int32.
+INT_LIMIT = 2**31 - 1
+
+#: Largest number of cells (walls included) of a room: a state index and the tables over
+#: states (Q, visits) must stay addressable; the memory they need is checked per run
+#: (:func:`skillpaper.resources.check_run_memory`).
+ROOM_CELL_LIMIT = 2**31 - 1
 
 
-def _check_type(name: str, value, annotation: str) -> None:
-    expected = _TYPES[annotation]
-    ok = isinstance(value, expected)
-    if annotation in ("int", "float") and isinstance(value, bool):
-        ok = False
-    if annotation == "int" and not isinstance(value, bool):
-        try:
-            import numpy as np
+def _normalise(name: str, value, annotation: str):
+    """``value`` as the Python type of a field annotated ``annotation`` (numpy scalars
+    converted, an int stored as float in a real-valued field); ValueError otherwise."""
+    import numpy as np
 
-            ok = ok or isinstance(value, np.integer)
-        except ImportError:  # pragma: no cover
-            pass
-    if not ok:
-        raise ValueError(f"{name}={value!r} must be of type {annotation}")
+    is_bool = isinstance(value, bool | np.bool_)
+    if annotation == "bool":
+        if is_bool:
+            return bool(value)
+    elif annotation == "str":
+        if isinstance(value, str):
+            return str(value)
+    elif annotation == "int":
+        if isinstance(value, int | np.integer) and not is_bool:
+            return int(value)
+    elif annotation == "float":
+        if isinstance(value, int | float | np.integer | np.floating) and not is_bool:
+            try:
+                return float(value)
+            except OverflowError:
+                raise ValueError(f"{name}={value!r} is too large for a float") from None
+    raise ValueError(f"{name}={value!r} must be of type {annotation}")
+
+
+def _room_fits(name: str, size: int) -> None:
+    if (size + 2) ** 2 > ROOM_CELL_LIMIT:
+        raise ValueError(
+            f"{name}={size!r} is too large: a room of (size + 2)**2 cells must have at most "
+            f"{ROOM_CELL_LIMIT} cells"
+        )
 
 
 def _positive_int(name: str, value: int, minimum: int) -> None:

@@ -152,9 +152,10 @@ def acquire_skill(
                 policy=policy,
                 episodes=int(episodes),
             )
-    raise RuntimeError(
-        f"no acquisition room was solved within skill_episodes={config.skill_episodes} "
-        f"in {MAX_ROOM_DRAWS} rooms; raise skill_episodes"
+    raise ValueError(
+        f"skill acquisition failed: no acquisition room of skill_room_size="
+        f"{config.skill_room_size} was solved within skill_episodes={config.skill_episodes} "
+        f"(max_steps={config.max_steps}) in {MAX_ROOM_DRAWS} rooms; raise skill_episodes"
     )
 
 
