@@ -98,14 +98,39 @@ def load_matching(path: Path, request: dict) -> Results | None:
     if not path.exists():
         return None
     try:
-        res = Results.load(path)
+        res = Results.load(path)  # checks names, dtypes, shapes and meta types
+        matches = _matches(res, request)
     except Exception as exc:  # corrupt or foreign file: recompute, never reuse
         warnings.warn(f"cached run {path.name} is unreadable ({exc}); recomputing", stacklevel=3)
         return None
-    if not _matches(res, request):
+    if not matches:
         warnings.warn(f"cached run {path.name} does not match its key; recomputing", stacklevel=3)
         return None
     return res
+
+
+#: Cache directories whose failed write was already reported (a warning once per directory).
+_UNWRITABLE: set[str] = set()
+
+
+def save_or_warn(res: Results, path: Path) -> bool:
+    """Store ``res`` at ``path`` in the cache; a failure (a read-only or full directory, a
+    file where the directory should be) warns once per directory and returns False: the
+    cache is an accelerator, never a point of failure."""
+    path = Path(path)
+    try:
+        res.save(path)
+    except OSError as exc:
+        where = str(path.parent)
+        if where not in _UNWRITABLE:
+            _UNWRITABLE.add(where)
+            warnings.warn(
+                f"the cache {where} cannot be written ({exc.strerror or exc}); the results "
+                "are returned but not cached",
+                stacklevel=3,
+            )
+        return False
+    return True
 
 
 def cached_protocol(
@@ -147,6 +172,6 @@ def cached_protocol(
         workers=workers,
         progress=progress,
     )
-    res.save(path)
+    save_or_warn(res, path)
     res.meta["from_cache"] = False
     return res

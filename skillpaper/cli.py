@@ -15,28 +15,31 @@ Subcommands
 
 With no subcommand it prints a short summary of a smoke-scale run.
 
-Exit status: 0 on success, 2 on a bad argument or setting (one line on stderr, no
-traceback), 130 on Ctrl-C. Every output file is written to a temporary file and renamed, so
-an interrupted command leaves no partial file behind.
+Exit status: 0 on success; 2 on a bad argument, setting or output path (a missing or
+read-only directory, a file where a directory is meant); 1 when the environment fails (a
+full disk); 130 on Ctrl-C or SIGTERM. Every error is one line on stderr, never a traceback.
+Output paths are checked before any computing. Every output file is written to a temporary
+file and renamed, and ``reproduce`` builds its whole directory beside the target and renames
+it into place, so an interrupted command leaves the old output or the complete new one.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
+import errno
 import importlib
 import inspect
 import json
 import os
-import shutil
 import sys
-import tempfile
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .config import PaperConfig, field_doc, field_names
-from .export import atomic_write, export_results, new_file_mode, write_results
+from .export import atomic_write, export_results, write_results
+from .files import check_writable, is_users_mistake, publish_directory, terminate_as_interrupt
 from .protocol import METHODS, Results, run_protocol
 from .scale import SCALES, Scale, current_scale
 
@@ -69,6 +72,45 @@ REPRODUCE_FIGURES = (9, 10, 11)
 
 class UsageError(Exception):
     """A bad command line; reported in one line with exit status 2."""
+
+
+class OutputError(Exception):
+    """An output that cannot be written: exit status 2 for a bad path (the user's), 1 for
+    the environment's failure (a full disk)."""
+
+    def __init__(self, message: str, status: int):
+        super().__init__(message)
+        self.status = status
+
+
+def _os_error(exc: OSError, what: str | None = None) -> OutputError:
+    where = "" if exc.filename is None else str(exc.filename)
+    if ".tmp-" in where:  # a temporary file or staging directory: name the target instead
+        where = ""
+    reason = exc.strerror or str(exc)
+    if exc.errno == errno.ENOSPC:
+        reason += " (the disk is full)"
+    what = what or _ON_DISK.get("target")
+    text = f"cannot write {what}: " if what else ""
+    text += f"{where}: {reason}" if where else reason
+    return OutputError(text, 2 if is_users_mistake(exc) else 1)
+
+
+#: What an interrupted command leaves on disk, said after Ctrl-C (set as a command runs).
+_ON_DISK = {"note": "nothing was written"}
+
+
+def _preflight(path: Path, option: str, directory: bool = False) -> None:
+    """Fail now (before computing) unless ``path`` can be written."""
+    try:
+        check_writable(path, directory=directory)
+    except OSError as exc:
+        raise _os_error(exc, f"{option} {path}") from None
+    _ON_DISK["target"] = f"{option} {path}"
+    if path.exists():
+        _ON_DISK["note"] = f"{path} is unchanged (no new output was written)"
+    else:
+        _ON_DISK["note"] = f"{path} was not written"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -279,41 +321,56 @@ def _format_table(table) -> str:
     return table.to_string(index=False, formatters=formatters)
 
 
+#: The files ``reproduce`` writes (its output directory may hold nothing else).
+REPRODUCE_FILES = frozenset(
+    {"results.parquet", "results_trial_means.csv", "results.npz", "paired_tests.csv"}
+    | {f"fig{n}{suffix}" for n in REPRODUCE_FIGURES for suffix in (".png", ".svg")}
+)
+
+
+def _check_reproduce_dir(out: Path) -> None:
+    """``out`` must be creatable, or a directory holding only what ``reproduce`` writes
+    (it is replaced as a whole)."""
+    _preflight(out, "--out", directory=True)
+    if out.is_dir():
+        foreign = sorted(
+            p.name
+            for p in out.iterdir()
+            if p.name not in REPRODUCE_FILES and not p.name.startswith(".staging-")
+        )
+        if foreign:
+            shown = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+            raise UsageError(
+                f"--out {out}: the directory holds files reproduce does not write ({shown}); "
+                "it is replaced as a whole, so choose a new or empty directory"
+            )
+
+
 def _cmd_reproduce(args) -> int:
     scale = current_scale(args.scale)
     out = Path(args.out)
+    _check_reproduce_dir(out)
     _say(args, f"skillpaper reproduce: {scale.describe()}, seed {args.seed}")
     results = _protocol(args, PaperConfig(), scale)
 
     from .stats import paired_tests
 
     tests = paired_tests(results)
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
-    final = []
-    try:
+    with publish_directory(out) as staging:  # all files, or none: renamed into place at once
         written = list(export_results(results, staging).values())
         results.save(staging / "results.npz")
         written.append(staging / "results.npz")
         if hasattr(tests, "to_csv"):
-            tests.to_csv(staging / "paired_tests.csv")
+            with atomic_write(staging / "paired_tests.csv") as tmp:
+                tests.to_csv(tmp)
             written.append(staging / "paired_tests.csv")
         for number in REPRODUCE_FIGURES:
             paths = [staging / f"fig{number}{suffix}" for suffix in (".png", ".svg")]
             _save_figure(_draw(number, lambda: results), *paths)
             written.extend(paths)
-        for path in written:  # every file complete: move them in
-            os.chmod(path, new_file_mode())
-            os.replace(path, out / path.name)
-            final.append(out / path.name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-        if created and not final:  # interrupted before anything was complete
-            with contextlib.suppress(OSError):
-                out.rmdir()
-    for path in final:
-        _say(args, f"wrote {path}")
+    _ON_DISK["note"] = f"{out} was written completely"
+    for path in written:
+        _say(args, f"wrote {out / path.name}")
     print()
     print("Paired t-tests between methods (Sec. IV-B; unit: trial, statistic: mean steps)")
     print(_format_table(tests))
@@ -343,6 +400,7 @@ def _cmd_run(args) -> int:
     out = None if args.out is None else Path(args.out)
     if out is not None:
         _check_suffix(out, _RESULT_SUFFIXES, "--out")
+        _preflight(out, "--out")
     changed = {k: v for k, v in config.to_dict().items() if v != getattr(PaperConfig(), k)}
     changed.pop("episodes", None)
     _say(
@@ -353,6 +411,7 @@ def _cmd_run(args) -> int:
     results = _protocol(args, config, scale, methods)
     if out is not None:
         write_results(results, out)
+        _ON_DISK["note"] = f"{out} was written completely"
         _say(args, f"wrote {out}")
     print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
     _say(args, f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
@@ -364,11 +423,13 @@ def _cmd_figure(args) -> int:
     func = _figure_function(number)  # fail before any computing
     out = Path(args.out or f"fig{number}.png")
     _check_suffix(out, _FIGURE_SUFFIXES, "--out")
+    _preflight(out, "--out")
     scale = current_scale(args.scale)
     if _needs_results(func):
         _say(args, f"skillpaper figure {number}: {scale.describe()}, seed {args.seed}")
     fig = _draw(number, lambda: _protocol(args, PaperConfig(), scale), args.seed, args.trial)
     _save_figure(fig, out)
+    _ON_DISK["note"] = f"{out} was written completely"
     _say(args, f"wrote {out}")
     return 0
 
@@ -519,14 +580,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"skillpaper: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``skillpaper`` and ``python -m skillpaper``; returns the exit status."""
+    _ON_DISK.clear()
+    _ON_DISK["note"] = "nothing was written"
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        if args.command is None:
-            return _cmd_summary(args)
-        return args.func(args)
+        with terminate_as_interrupt(), warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if args.command is None:
+                return _cmd_summary(args)
+            return args.func(args)
     except (UsageError, ValueError) as exc:
         message = " ".join(str(exc).split())
         if not message.startswith("skillpaper"):
@@ -537,8 +606,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
+    except (OutputError, OSError) as exc:
+        err = exc if isinstance(exc, OutputError) else _os_error(exc)
+        print(f"skillpaper: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return err.status
+    except MemoryError:
+        print(
+            "skillpaper: error: out of memory; use fewer trials, experiments or episodes",
+            file=sys.stderr,
+        )
+        return 1
     except KeyboardInterrupt:
-        print("skillpaper: interrupted; no partial output was written", file=sys.stderr)
+        print(f"skillpaper: interrupted; {_ON_DISK['note']}", file=sys.stderr)
         return 130
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else 0

@@ -335,33 +335,27 @@ class Results:
 
     @classmethod
     def load(cls, path) -> Results:
-        """Read results written by :meth:`save`; a file of another format, or a truncated or
-        empty one, raises ``ValueError``."""
-        try:
-            data = np.load(Path(path), allow_pickle=False)
-        except FileNotFoundError:
-            raise
-        except Exception as exc:  # not .npy/.npz (e.g. pickled), truncated, empty
-            raise ValueError(f"{path} is not a readable skillpaper results file: {exc}") from exc
-        if not isinstance(data, np.lib.npyio.NpzFile):  # a plain .npy array
-            raise ValueError(f"{path} is not a skillpaper results file")
-        with data:
+        """Read results written by :meth:`save`. A file that is not such a file (another
+        format, truncated, empty, edited: a malformed header, missing or extra arrays, a
+        wrong dtype or shape, see :func:`skillpaper.validate.check_results`) raises
+        ``ValueError``; a file that cannot be opened raises ``OSError``."""
+        from .validate import check_header, check_results
+
+        with open(Path(path), "rb") as fh:  # OSError (missing, unreadable) passes through
             try:
-                header = json.loads(str(data["header"]))
-            except KeyError as exc:
-                raise ValueError(f"{path} is not a skillpaper results file") from exc
-            if header.get("format") != RESULTS_FORMAT:
+                header, arrays = _read_npz(fh, path)
+                check_header(header, str(path))
+                config = PaperConfig.from_dict(header["config"])
+                methods = tuple(header["methods"])
+                meta = header.get("meta", {})
+                check_results(config, methods, meta, arrays, str(path))
+            except ValueError:
+                raise
+            except Exception as exc:  # e.g. a truncated member: zlib.error, EOFError
                 raise ValueError(
-                    f"{path} has format {header.get('format')!r}, expected {RESULTS_FORMAT!r}"
-                )
-            arrays = {k: data[k] for k in data.files if k != "header"}
-        return cls(
-            config=PaperConfig.from_dict(header["config"]),
-            methods=tuple(header["methods"]),
-            seed=int(header["seed"]),
-            meta=header.get("meta", {}),
-            **arrays,
-        )
+                    f"{path} is not a readable skillpaper results file: {exc}"
+                ) from exc
+        return cls(config=config, methods=methods, seed=int(header["seed"]), meta=meta, **arrays)
 
     def equals(self, other: Results) -> bool:
         """Bit-for-bit equality of every array, the config, methods and seed."""
@@ -374,6 +368,31 @@ class Results:
         return same and all(
             np.array_equal(getattr(self, n), getattr(other, n), equal_nan=True) for n in names
         )
+
+
+def _read_npz(fh, path) -> tuple[dict, dict]:
+    """The JSON header and the arrays of a results file open as ``fh``."""
+    try:
+        data = np.load(fh, allow_pickle=False)
+    except Exception as exc:  # not .npy/.npz (e.g. pickled), truncated, empty
+        raise ValueError(f"{path} is not a readable skillpaper results file: {exc}") from exc
+    if not isinstance(data, np.lib.npyio.NpzFile):  # a plain .npy array
+        raise ValueError(f"{path} is not a skillpaper results file")
+    with data:
+        if "header" not in data.files:
+            raise ValueError(f"{path} is not a skillpaper results file (no header)")
+        raw = data["header"]
+        if raw.ndim != 0 or raw.dtype.kind != "U":
+            raise ValueError(f"{path}: the header is not a JSON string")
+        try:
+            header = json.loads(str(raw))
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{path}: the header is not valid JSON ({exc})") from exc
+        if not isinstance(header, dict) or header.get("format") != RESULTS_FORMAT:
+            found = header.get("format") if isinstance(header, dict) else None
+            raise ValueError(f"{path} has format {found!r}, expected {RESULTS_FORMAT!r}")
+        arrays = {k: data[k] for k in data.files if k != "header"}
+    return header, arrays
 
 
 def _read_umask() -> int:

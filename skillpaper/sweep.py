@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import _request, cache_dir, cache_key, load_matching
+from .cache import _request, cache_dir, cache_key, load_matching, save_or_warn
 from .config import PaperConfig
 from .protocol import METHODS, Results, run_protocol
 from .scale import Scale, current_scale
@@ -402,7 +402,7 @@ def sweep(
         bar = tqdm(total=len(variants), initial=len(variants) - len(todo), desc="variants")
 
     def finish(i: int, res: Results) -> None:
-        res.save(paths[i])  # atomic: temporary file, then rename
+        save_or_warn(res, paths[i])  # atomic: temporary file, then rename; warns on failure
         res.meta["from_cache"] = False
         results[i] = res
         if bar is not None:
