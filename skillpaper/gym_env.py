@@ -26,11 +26,19 @@ from gymnasium import spaces
 from .config import PaperConfig
 from .environment import ACTION_NAMES, Room, _reward, generate_room, reward_params
 from .protocol import prepare_trial
+from .resources import check_fits, room_bytes
 
-__all__ = ["ENV_ID", "SelectiveExplorationGridEnv", "render_room"]
+__all__ = ["ENV_ID", "InvalidAction", "SelectiveExplorationGridEnv", "render_room"]
 
 #: The registered id.
 ENV_ID = "skillpaper/SelectiveExplorationGrid-v0"
+
+
+class InvalidAction(ValueError, AssertionError):
+    """An action outside the action space. An ``AssertionError``, as Gymnasium's own
+    environments raise (``assert self.action_space.contains(action)``), and a
+    ``ValueError``; raised explicitly, so it holds under ``python -O`` too."""
+
 
 # Colours of :meth:`SelectiveExplorationGridEnv.render` (RGB).
 _FREE = (255, 255, 255)
@@ -125,6 +133,11 @@ class SelectiveExplorationGridEnv(gym.Env):
             # The environment has no skills; drop the Fig. 8 nine-area constraint.
             changes["n_skills"] = 0
         self.config = config.replace(**changes)  # validates every field (ValueError)
+        check_fits(
+            room_bytes(self.config.room_size),
+            f"a room of room_size={self.config.room_size}",
+            "choose a smaller room_size",
+        )
         if layout_seed is not None and (
             isinstance(layout_seed, bool)
             or not isinstance(layout_seed, int | np.integer)
@@ -197,12 +210,12 @@ class SelectiveExplorationGridEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the episode has ended; call reset()")
-        a = int(action)
-        if not self.action_space.contains(a):
-            raise ValueError(
-                f"action {action!r} is not one of 0 (up), 1 (right), 2 (down), 3 (left)"
+        if not self.action_space.contains(action):  # refuses 2.7, "1", 4
+            raise InvalidAction(
+                f"{action!r} ({type(action)}) invalid: the action must be an integer in "
+                f"{self.action_space}: 0 (up), 1 (right), 2 (down), 3 (left)"
             )
-        s2, collided = self.room.step(self._state, a)
+        s2, collided = self.room.step(self._state, int(action))
         at_goal = s2 == self.room.goal_state
         reward = float(_reward(collided, at_goal, self._rewards))
         self._state = s2

@@ -477,7 +477,9 @@ def run_protocol(
     config, methods, trials, experiments, seed, workers = check_run(
         config, methods, trials, experiments, seed, workers
     )
+    from .resources import check_run_memory
 
+    check_run_memory(config, methods, trials, experiments, workers)  # before allocating
     shape = (len(methods), trials, experiments, config.episodes)
     arrays = {name: np.zeros(shape, dtype=_DTYPES[name]) for name in _METRICS}
     arrays["intrinsic"].fill(np.nan)
