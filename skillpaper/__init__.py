@@ -18,6 +18,8 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+source"
 
+# first, before any kernel is loaded: a corrupted numba cache is recompiled, not a crash
+from . import numba_cache as _numba_cache  # noqa: F401
 from .cache import cached_protocol
 from .config import CHOICES, PaperConfig
 from .environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
