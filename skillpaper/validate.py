@@ -1,6 +1,6 @@
 """Structural checks of stored results: what a file must hold before it is used.
 
-:func:`check_results` is called by :meth:`Results.load <skillpaper.protocol.Results.load>`
+:func:`check_results` is called by :meth:`Results.load <skillpaper.results.Results.load>`
 (so the on-disk cache and the sweep use only entries that pass it): the header's keys and
 types, the array names, every array's dtype and its shape ``[method, trial, experiment,
 episode]`` against the header (the methods, ``config.episodes``, ``config.n_skills``), and
@@ -39,7 +39,7 @@ def _is_number(value) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
-#: Types of the ``meta`` entries written by :func:`~skillpaper.protocol.run_protocol`
+#: Types of the ``meta`` entries written by :func:`~skillpaper.engine.protocol.run_protocol`
 #: (checked when present; other keys are allowed).
 META_TYPES = {
     "version": (lambda v: isinstance(v, str), "a string"),
@@ -54,7 +54,7 @@ META_TYPES = {
 
 def check_header(header, where: str) -> None:
     """Raise ``ValueError`` unless ``header`` has the keys and types of a results header."""
-    from .protocol import METHODS
+    from .engine.protocol import METHODS
 
     if not isinstance(header, dict):
         raise ValueError(f"{where}: the header is a {type(header).__name__}, not an object")
