@@ -357,7 +357,12 @@ def _cmd_reproduce(args) -> int:
     from .stats import paired_tests
 
     tests = paired_tests(results)
-    with publish_directory(out) as staging:  # all files, or none: renamed into place at once
+
+    def published():
+        _ON_DISK["note"] = f"{out} was written completely"
+
+    # all files or none: built beside out, renamed into place at once
+    with publish_directory(out, on_published=published) as staging:
         written = list(export_results(results, staging).values())
         results.save(staging / "results.npz")
         written.append(staging / "results.npz")
@@ -369,7 +374,6 @@ def _cmd_reproduce(args) -> int:
             paths = [staging / f"fig{number}{suffix}" for suffix in (".png", ".svg")]
             _save_figure(_draw(number, lambda: results), *paths)
             written.extend(paths)
-    _ON_DISK["note"] = f"{out} was written completely"
     for path in written:
         _say(args, f"wrote {out / path.name}")
     print()

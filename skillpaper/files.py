@@ -93,16 +93,30 @@ _DEFERRED = (signal.SIGINT, signal.SIGTERM)
 
 @contextlib.contextmanager
 def deferred_signals() -> Iterator[None]:
-    """Block SIGINT and SIGTERM inside the block (they are delivered when it ends), so that
-    a short critical section such as two renames is not cut in the middle."""
+    """Hold SIGINT and SIGTERM inside the block and act on them when it ends, so that a
+    short critical section such as two renames is not cut in the middle. (Python-level
+    handlers, which always run in the main thread: blocking the signal with
+    ``pthread_sigmask`` would not stop the kernel delivering it to another thread.)"""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
+    received = []
+    old = {
+        sig: signal.signal(sig, lambda signum, frame: received.append(signum)) for sig in _DEFERRED
+    }
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        for signum in received[:1]:  # now act on it as the original handler would
+            handler = old[signum]
+            if callable(handler):
+                handler(signum, None)
+            elif handler == signal.SIG_DFL and signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(signum)
 
 
 def _raise_interrupt(signum, frame):
@@ -125,10 +139,12 @@ def terminate_as_interrupt() -> Iterator[None]:
 
 # --- publication --------------------------------------------------------------------------
 @contextlib.contextmanager
-def publish_directory(out: Path | str) -> Iterator[Path]:
+def publish_directory(out: Path | str, on_published=None) -> Iterator[Path]:
     """Yield a fresh directory beside ``out``; when the block ends without an exception, it
     replaces ``out`` (renamed into place; an older ``out`` is removed), else it is removed.
-    So ``out`` holds either its old content or the whole new content."""
+    So ``out`` holds either its old content or the whole new content. ``on_published()`` is
+    called right after the rename, before a deferred signal can interrupt (so a caller can
+    tell truthfully what is on disk)."""
     out = Path(out)
     parent = out.parent
     parent.mkdir(parents=True, exist_ok=True)
@@ -145,6 +161,8 @@ def publish_directory(out: Path | str) -> Iterator[Path]:
                 shutil.rmtree(old, ignore_errors=True)
             else:
                 os.rename(staging, out)
+            if on_published is not None:
+                on_published()
     finally:
         shutil.rmtree(staging, ignore_errors=True)
 

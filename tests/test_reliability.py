@@ -13,6 +13,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import warnings
@@ -382,3 +384,172 @@ def test_a_corrupted_numba_cache_is_recompiled(tmp_path):
     assert "numba cache file" in again.stderr and "Traceback" not in again.stderr
     third = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert third.returncode == 0 and "numba cache" not in third.stderr  # rewritten
+
+
+# --- 7. SIGTERM is Ctrl-C; temporary files of dead processes are removed -------------------------
+def _popen(args, env_extra, cwd):
+    env = {**os.environ, **env_extra}
+    return subprocess.Popen(
+        [sys.executable, "-m", "skillpaper", *args],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def test_sigterm_is_handled_like_ctrl_c(tmp_path):
+    out = tmp_path / "out"
+    cache = tmp_path / "cache"
+    proc = _popen(
+        ["run", "--scale", "paper", "--fresh", "--out", str(out / "r.npz")],
+        {"SKILLPAPER_CACHE": str(cache)},
+        tmp_path,
+    )
+    first = proc.stdout.readline()  # the status line: computing has started
+    assert first.startswith("skillpaper run:"), first + proc.stderr.read()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("skillpaper: interrupted;") and "was not written" in last
+    assert "Traceback" not in err
+    assert not out.exists() or list(out.iterdir()) == []
+    assert not cache.exists() or list(cache.iterdir()) == []
+
+
+def _dead_pid() -> int:
+    done = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    return int(done.stdout)
+
+
+def test_temporary_files_of_a_killed_process_are_removed(tmp_path):
+    """A real SIGKILL in the middle of a write leaves a temporary file named by its pid; the
+    next write into that directory removes it (and leaves a live process's files alone)."""
+    code = (
+        "import os, signal, sys\n"
+        "from pathlib import Path\n"
+        "from skillpaper.results import atomic_write\n"
+        "with atomic_write(Path(sys.argv[1]) / 'r.npz') as tmp:\n"
+        "    tmp.write_bytes(b'half written')\n"
+        "    os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    killed = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True)
+    assert killed.returncode == -signal.SIGKILL
+    (left,) = tmp_path.iterdir()
+    assert left.name.startswith(".r.npz.tmp-")
+    from skillpaper.files import temp_prefix
+
+    mine = tmp_path / (temp_prefix("x.npz") + "busy")  # this process: still running
+    mine.write_bytes(b"")
+    res = cached_protocol(None, ("q_learning",), scale=TINY_SCALE, directory=tmp_path)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert left.name not in names and mine.name in names
+    assert any(n.startswith("run-") for n in names) and res.steps.shape == (1, 2, 1, 6)
+
+
+def test_a_publication_killed_between_its_renames_is_restored(tmp_path):
+    from skillpaper.files import remove_stale, temp_prefix
+
+    pid = _dead_pid()
+    backup = tmp_path / temp_prefix("out", "old").replace(f"-{os.getpid()}-", f"-{pid}-")
+    (backup / "content").mkdir(parents=True)
+    (backup / "content" / "results.npz").write_bytes(b"old")
+    staging = tmp_path / temp_prefix("out").replace(f"-{os.getpid()}-", f"-{pid}-")
+    staging.mkdir()
+    (staging / "fig9.png").write_bytes(b"half")
+    remove_stale(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    assert (tmp_path / "out" / "results.npz").read_bytes() == b"old"
+
+
+# --- 8. an interrupted publication leaves the old output or the new, and says which -------------
+def _snapshot(directory: Path) -> dict[str, bytes]:
+    """Every file's bytes (for results.npz, its seed and steps: its meta records whether
+    the run came from the cache)."""
+    snap = {}
+    for p in sorted(directory.iterdir()):
+        if p.name == "results.npz":
+            res = Results.load(p)
+            snap[p.name] = bytes([res.seed]) + res.steps.tobytes()
+        else:
+            snap[p.name] = p.read_bytes()
+    return snap
+
+
+class _FileOperations:
+    """Counts os.replace / os.rename calls; sends this process a real SIGINT right after
+    call number ``at`` (delivered at once, or when a critical section unblocks it)."""
+
+    def __init__(self, monkeypatch, at: int | None = None):
+        self.n, self.at = 0, at
+        for name in ("replace", "rename"):
+            monkeypatch.setattr(os, name, self._wrap(getattr(os, name)))
+
+    def _wrap(self, real):
+        def counting(*args, **kwargs):
+            result = real(*args, **kwargs)
+            self.n += 1
+            if self.n == self.at:
+                os.kill(os.getpid(), signal.SIGINT)
+            return result
+
+        return counting
+
+
+def _reproduce(out: Path, seed: int) -> int:
+    return cli.main(
+        ["reproduce", "--scale", "smoke", "--seed", str(seed), "--quiet", "--out", str(out)]
+    )
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    """Complete outputs of ``reproduce --scale smoke`` for seeds 1 (old) and 0 (new), and
+    the number of file operations of a cached ``reproduce``."""
+    base = tmp_path_factory.mktemp("reproduced")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("SKILLPAPER_CACHE", str(base / "cache"))
+    try:
+        for seed in (1, 0):
+            assert _reproduce(base / f"seed{seed}", seed) == 0
+        ops = _FileOperations(mp)
+        assert _reproduce(base / "counted", 0) == 0
+    finally:
+        mp.undo()
+    snaps = {seed: _snapshot(base / f"seed{seed}") for seed in (1, 0)}
+    return base, snaps, ops.n
+
+
+def test_reproduce_refuses_a_directory_with_other_files(tmp_path, monkeypatch, capsys):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "notes.txt").write_text("mine")
+    _no_compute(monkeypatch)
+    assert cli.main(["reproduce", "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "notes.txt" in one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("at", [0.3, 0.8, 0.95, 1.0])
+def test_sigint_during_publication_leaves_old_or_new(at, reproduced, tmp_path, monkeypatch, capsys):
+    """A real SIGINT after a file operation (a fraction ``at`` of the way through them) of
+    a ``reproduce`` into a directory holding an older run (seed 1): afterwards the directory
+    holds the old run or the new one (seed 0), never a mixture, and the message says which."""
+    base, snaps, total = reproduced
+    monkeypatch.setenv("SKILLPAPER_CACHE", str(base / "cache"))  # the run is cached
+    out = tmp_path / "out"
+    shutil.copytree(base / "seed1", out)
+    _FileOperations(monkeypatch, at=max(1, round(at * total)))
+    status = _reproduce(out, 0)
+    err = capsys.readouterr().err
+    after = _snapshot(out)
+    assert after in (snaps[1], snaps[0]), sorted(after)
+    if status == 130:
+        note = err.strip().splitlines()[-1]
+        assert ("unchanged" in note) == (after == snaps[1]), note
+        assert ("written completely" in note) == (after == snaps[0]), note
+    else:
+        assert status == 0 and after == snaps[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging left
