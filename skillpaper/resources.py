@@ -64,8 +64,9 @@ def run_bytes(config, methods, trials: int, experiments: int, workers: int) -> i
     cells = (config.room_size + 2) ** 2
     skills = config.n_skills if any(m != "q_learning" for m in methods) else 0
     per_trial = cells * (1 + 8) + skills * (8 * (config.skill_room_size + 2) ** 2)
-    running = workers * (room_bytes(config.room_size) + cells * skills * 8)
-    running += workers * config.episodes * BYTES_PER_EPISODE
+    at_once = min(workers, len(methods) * trials * experiments)
+    running = at_once * (room_bytes(config.room_size) + cells * skills * 8)
+    running += at_once * config.episodes * BYTES_PER_EPISODE
     bookkeeping = 128 * len(methods) * trials * experiments  # the list of tasks
     return results + trials * per_trial + running + bookkeeping
 
