@@ -67,7 +67,7 @@ def run_bytes(config, methods, trials: int, experiments: int, workers: int) -> i
     at_once = min(workers, len(methods) * trials * experiments)
     running = at_once * (room_bytes(config.room_size) + cells * skills * 8)
     running += at_once * config.episodes * BYTES_PER_EPISODE
-    bookkeeping = 128 * len(methods) * trials * experiments  # the list of tasks
+    bookkeeping = 1024 * len(methods) * trials * experiments  # the tasks and their futures
     return results + trials * per_trial + running + bookkeeping
 
 

@@ -418,10 +418,11 @@ def sweep(
                     from tqdm.auto import tqdm
 
                     if inner is None:
-                        inner = tqdm(desc="trials + experiments", leave=False, position=1)
-                    inner.reset(total=trials + trials * experiments * len(methods))
+                        inner = tqdm(desc="episodes", leave=False, position=1, unit_scale=True)
+                    inner.reset()
 
                     def report(done, total, _bar=inner):
+                        _bar.total = total
                         _bar.update(done - _bar.n)
 
                 cfg = configs[i].to_dict()

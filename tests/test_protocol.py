@@ -89,7 +89,8 @@ def test_progress_callback():
     seen = []
     run_protocol(SMALL, methods=("q_learning",), trials=2, experiments=2, seed=0, workers=1,
                  progress=lambda done, total: seen.append((done, total)))  # fmt: skip
-    assert seen[-1] == (6, 6) and [d for d, _ in seen] == sorted(d for d, _ in seen)
+    total = 2 + 2 * 2 * SMALL.episodes  # trials drawn + episodes
+    assert seen[-1] == (total, total) and [d for d, _ in seen] == sorted(d for d, _ in seen)
 
 
 # --- tidy frame and persistence -------------------------------------------------------------
@@ -310,7 +311,7 @@ def test_a_set_stop_flag_runs_no_episode(method):
 def test_the_stop_flag_stops_a_running_kernel_between_episodes(method):
     """A kernel on another thread sees the flag within an episode: it returns early, with
     every completed episode recorded and the rest untouched."""
-    cfg = SMALL.replace(episodes=400_000)
+    cfg = SMALL.replace(episodes=400_000, tau_decay=1e6)  # tau stays > 0 (PaperConfig checks)
     trial = prepare_trial(cfg, 0, 0)
     control = new_control()
     result = {}

@@ -553,3 +553,62 @@ def test_sigint_during_publication_leaves_old_or_new(at, reproduced, tmp_path, m
     else:
         assert status == 0 and after == snaps[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging left
+
+
+# --- 10. Ctrl-C stops within about an episode; progress moves per episode ------------------------
+def test_progress_moves_within_an_experiment():
+    """One long experiment: the progress callback sees episodes completed while it runs (not
+    only when it ends); raising in the callback (as Ctrl-C would) stops the run early."""
+    cfg = PaperConfig(episodes=10**6, max_steps=20, tau_decay=math.inf, n_skills=0)
+    seen = []
+
+    def progress(done, total):
+        seen.append((done, total))
+        if 1 < done < total:  # inside the experiment: the trial drawn, some episodes run
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_protocol(cfg, ("q_learning",), trials=1, experiments=1, workers=1, progress=progress)
+    done, total = seen[-1]
+    assert total == 1 + cfg.episodes and 1 < done < total
+
+
+def test_ctrl_c_stops_a_long_experiment_promptly(tmp_path):
+    """SIGINT while two long experiments run (each several seconds): the command ends
+    within a few seconds, not when the experiments end."""
+    proc = _popen(
+        [
+            "run",
+            "--fresh",
+            "--method",
+            "q_learning",
+            "--trials",
+            "1",
+            "--experiments",
+            "2",
+            "--workers",
+            "2",
+            "--episodes",
+            "400000",
+            "--set",
+            "max_steps=300",
+            "--set",
+            "tau_decay=inf",
+            "--set",
+            "tau0=5",
+        ],  # fmt: skip
+        {"SKILLPAPER_CACHE": str(tmp_path / "cache")},
+        tmp_path,
+    )
+    first = proc.stdout.readline()
+    assert first.startswith("skillpaper run:"), first + proc.stderr.read()
+    import time
+
+    time.sleep(1.5)  # the kernels are running
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    took = time.monotonic() - sent
+    assert proc.returncode == 130, err
+    assert took < 3.0, f"Ctrl-C took {took:.1f} s"
+    assert err.strip().splitlines()[-1].startswith("skillpaper: interrupted;")

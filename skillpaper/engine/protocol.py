@@ -18,7 +18,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -30,7 +30,16 @@ from .environment import Room, generate_room
 from .options import Options, _options_experiment, build_options
 from .proposed import _proposed_experiment
 from .q_learning import _q_learning_experiment
-from .records import EpisodeLog, Grid, Schedule, SkillRule, SkillTable, new_control
+from .records import (
+    EPISODES_DONE,
+    STOP,
+    EpisodeLog,
+    Grid,
+    Schedule,
+    SkillRule,
+    SkillTable,
+    new_control,
+)
 from .skills import Skill, acquire_skill, random_skill
 
 __all__ = [
@@ -95,8 +104,24 @@ class Trial:
         return self.room.shortest_path_length()
 
 
-def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool = True) -> Trial:
-    """Draw trial ``trial``: the test room, then (if ``with_skills``) skills and options."""
+def prepare_trial(
+    config: PaperConfig,
+    seed: int,
+    trial: int,
+    with_skills: bool = True,
+    between_acquisitions: Callable[[], None] | None = None,
+) -> Trial:
+    """Draw trial ``trial``: the test room, then (if ``with_skills``) skills and options.
+
+    ``between_acquisitions()``, if given, is called after every skill acquisition (for
+    progress; it may raise to stop); it does not change what is drawn."""
+    tick = between_acquisitions or (lambda: None)
+
+    def acquire(rng, goal=None):
+        skill = acquire_skill(rng, config, goal=goal)
+        tick()
+        return skill
+
     seed = _check_seed(seed)
     trial = _check_index("trial", trial)
     room = generate_room(
@@ -108,12 +133,12 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
             options = build_options(room, [], config.skill_room_size, config.option_termination)
         return Trial(trial, room, options=options)
     acq = stream(seed, trial, _ACQUISITION)
-    base = tuple(acquire_skill(acq, config) for _ in range(config.n_skills))
+    base = tuple(acquire(acq) for _ in range(config.n_skills))
     if config.options_share_rooms:
         sources = base
     else:
         opt = stream(seed, trial, _OPTION_ACQUISITION)
-        sources = tuple(acquire_skill(opt, config) for _ in range(config.n_skills))
+        sources = tuple(acquire(opt) for _ in range(config.n_skills))
     variant = stream(seed, trial, _SKILL_VARIANT)
     if config.skill_source == "acquired":
         skills = base
@@ -121,7 +146,7 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
         skills = tuple(random_skill(variant, sk) for sk in base)
     else:  # "other_goal": acquired for the goal (size, 1) of the acquisition room
         goal = (config.skill_room_size, 1)
-        skills = tuple(acquire_skill(variant, config, goal=goal) for _ in base)
+        skills = tuple(acquire(variant, goal) for _ in base)
     options = build_options(
         room, [sk.policy for sk in sources], config.skill_room_size, config.option_termination
     )
@@ -230,8 +255,9 @@ class _TrialsOnDemand:
     lock a trial, so it is drawn once) while the other workers go on with their kernels.
     A trial depends only on (config, seed, t), so who draws it does not change a bit."""
 
-    def __init__(self, config, seed, trials, with_skills):
+    def __init__(self, config, seed, trials, with_skills, between_acquisitions=None):
         self._args = (config, seed, with_skills)
+        self._hook = between_acquisitions
         self._locks = [threading.Lock() for _ in range(trials)]
         self.trials: list[Trial | None] = [None] * trials
 
@@ -244,7 +270,7 @@ class _TrialsOnDemand:
             if self.trials[t] is not None:
                 return self.trials[t], False
             config, seed, with_skills = self._args
-            self.trials[t] = prepare_trial(config, seed, t, with_skills)
+            self.trials[t] = prepare_trial(config, seed, t, with_skills, self._hook)
             return self.trials[t], True
 
 
@@ -282,30 +308,63 @@ def run_protocol(
     tasks = [
         (mi, t, x) for t in range(trials) for x in range(experiments) for mi in range(len(methods))
     ]
-    total = trials + len(tasks)
+    with_skills = _needs_skills(methods)
+    # progress units: one per acquisition, one per trial drawn, one per episode
+    per_trial = 1 + (_acquisitions(config) if with_skills else 0)
+    total = trials * per_trial + len(tasks) * config.episodes
     bar, report = _progress(progress, total)
     started = time.perf_counter()
-    done = 0
 
-    on_demand = _TrialsOnDemand(config, seed, trials, _needs_skills(methods))
+    stop = threading.Event()
+    acquired = [0]  # acquisitions so far
+    count_lock = threading.Lock()
+
+    def between_acquisitions():
+        if stop.is_set():
+            raise _Stopped
+        with count_lock:
+            acquired[0] += 1
+
+    on_demand = _TrialsOnDemand(config, seed, trials, with_skills, between_acquisitions)
     # one control row per experiment (see skillpaper.engine.records): column 0 stops the
     # kernels, column 1 counts their episodes
     controls = new_control(len(tasks))
 
     def experiment_task(i):
+        if stop.is_set():
+            return
         mi, t, x = tasks[i]
-        trial, drawn = on_demand.get(t)
+        try:
+            trial, _ = on_demand.get(t)
+        except _Stopped:
+            return
         out = run_experiment(methods[mi], config, trial, seed, x, controls[i])
         for name in METRICS:
             arrays[name][mi, t, x] = out[name]
-        return 1 + drawn
 
+    def units() -> int:
+        drawn = sum(tr is not None for tr in on_demand.trials)
+        return acquired[0] + drawn + int(controls[:, EPISODES_DONE].sum())
+
+    pool = ThreadPoolExecutor(max_workers=workers)
     try:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            for units in pool.map(experiment_task, range(len(tasks))):
-                done += units
-                report(done)
+        pending = {pool.submit(experiment_task, i) for i in range(len(tasks))}
+        while pending:
+            # wake up to report progress; a Ctrl-C (or SIGTERM) arrives here, in the main
+            # thread, within this timeout
+            finished, pending = wait(pending, timeout=0.1, return_when=FIRST_EXCEPTION)
+            for fut in finished:
+                fut.result()  # an error in a task stops the run
+            report(units())
+    except BaseException:
+        # stop: queued tasks do not start, running kernels return within one episode, a
+        # trial being drawn stops before its next acquisition
+        stop.set()
+        controls[:, STOP] = 1
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
     finally:
+        pool.shutdown(wait=True)
         if bar is not None:
             bar.close()
     prepared = on_demand.trials
@@ -339,12 +398,24 @@ def run_protocol(
     )
 
 
+class _Stopped(Exception):
+    """Raised between acquisitions when a run is being stopped."""
+
+
+def _acquisitions(config: PaperConfig) -> int:
+    """Skill acquisitions of one trial (:func:`prepare_trial`)."""
+    if config.n_skills == 0:
+        return 0
+    rounds = 1 + (not config.options_share_rooms) + (config.skill_source == "other_goal")
+    return rounds * config.n_skills
+
+
 def _progress(progress, total):
     if callable(progress):
         return None, lambda done: progress(done, total)
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=total, desc="trials + experiments", unit="run")
+        bar = tqdm(total=total, desc="episodes (and skill acquisitions)", unit="", unit_scale=True)
         return bar, lambda done: bar.update(done - bar.n)
     return None, lambda done: None
