@@ -291,7 +291,13 @@ def run_protocol(
         trials, experiments: 30 and 10 in the paper.
         seed: master seed; the same seed gives the same bits for any ``workers``.
         workers: threads (the kernels release the GIL); ``None`` uses every core.
-        progress: ``True`` shows a tqdm bar; a callable gets ``(done, total)``.
+        progress: ``True`` shows a tqdm bar; a callable gets ``(done, total)``, counted in
+            skill acquisitions, trials drawn and episodes (reported about ten times a
+            second while the kernels run).
+
+    A ``KeyboardInterrupt`` (Ctrl-C; SIGTERM in the command line) stops the run within
+    about one episode: the kernels' stop flag is set, queued experiments do not start and
+    a trial being drawn stops before its next acquisition; then it propagates.
 
     Returns
         :class:`Results` with arrays ``[method, trial, experiment, episode]``.
