@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import _request, cache_dir, cache_key, load_matching
+from .cache import _request, cache_dir, cache_key, load_matching, save_or_warn
 from .config import PaperConfig
 from .engine.protocol import METHODS, run_protocol
 from .results import Results
@@ -403,7 +403,7 @@ def sweep(
         bar = tqdm(total=len(variants), initial=len(variants) - len(todo), desc="variants")
 
     def finish(i: int, res: Results) -> None:
-        res.save(paths[i])  # atomic: temporary file, then rename
+        save_or_warn(res, paths[i])  # atomic: temporary file, then rename; warns on failure
         res.meta["from_cache"] = False
         results[i] = res
         if bar is not None:
@@ -418,10 +418,11 @@ def sweep(
                     from tqdm.auto import tqdm
 
                     if inner is None:
-                        inner = tqdm(desc="trials + experiments", leave=False, position=1)
-                    inner.reset(total=trials + trials * experiments * len(methods))
+                        inner = tqdm(desc="episodes", leave=False, position=1, unit_scale=True)
+                    inner.reset()
 
                     def report(done, total, _bar=inner):
+                        _bar.total = total
                         _bar.update(done - _bar.n)
 
                 cfg = configs[i].to_dict()
