@@ -15,8 +15,8 @@ and asserts, page by page:
 - no figure caption carries a number of the book's own that reads like the paper's "Fig. N",
   and no equation carries a number of Sphinx's own: the only "Fig. N" and "(N)" a reader sees
   are the paper's;
-- no visible "SPEC §" text outside a link to the interpretations page (readers never see
-  the project's SPEC; every item is a row of that page);
+- no visible "SPEC §<number>" text outside a link to the interpretations page (readers never
+  see the project's SPEC; every item is a row of that page);
 - at 390 px the page does not scroll sideways (``document.documentElement.scrollWidth`` <=
   the viewport width), and every wide table or equation scrolls inside a box of its own
   rather than being cut off;
@@ -127,13 +127,14 @@ _CODE_CELLS = """() => [...document.querySelectorAll('div.cell div.cell_input')]
   .filter(e => e.checkVisibility())
   .map(e => e.innerText)"""
 
-# Visible text nodes with "SPEC §" and the link they sit in (null if none).
-_SPEC_TEXT = """() => {
+# Visible text nodes that cite a SPEC item ("SPEC §3"; the convention "SPEC §n" written out is
+# not a citation) and the link they sit in (null if none).
+_SPEC_TEXT = r"""() => {
   const out = [];
   const walk = document.createTreeWalker(document.querySelector('article') || document.body,
                                          NodeFilter.SHOW_TEXT);
   for (let n = walk.nextNode(); n; n = walk.nextNode()) {
-    if (!n.nodeValue.includes('SPEC §') || !n.parentElement.checkVisibility()) continue;
+    if (!/SPEC §\s*\d/.test(n.nodeValue) || !n.parentElement.checkVisibility()) continue;
     const a = n.parentElement.closest('a');
     out.push([n.nodeValue.trim().slice(0, 80), a ? a.getAttribute('href') : null]);
   }
