@@ -21,6 +21,8 @@ from skillpaper.engine.proposed import (
 )
 from skillpaper.engine.q_learning import _q_update
 from skillpaper.engine.records import (
+    PARTIAL_SEQUENCE,
+    PARTIAL_ZERO,
     TERM_AREA_EXIT,
     TERM_AREA_OR_GOAL,
     EpisodeLog,
@@ -147,7 +149,7 @@ def test_eq5_after_one_step_has_no_intrinsic_reward():
 # --- the proposed kernel, driven directly -----------------------------------------------------
 def run_proposed(
     room, skills, skill_M, rng_action, rng_skill, *, episodes=1, max_steps=3, beta=0.5,
-    gamma=0.95, tau0=0.2, qlam_init=1.0, alpha=0.2,
+    gamma=0.95, tau0=0.2, qlam_init=1.0, alpha=0.2, partial_rule=PARTIAL_SEQUENCE,
 ):  # fmt: skip
     """One call of the Algorithm 1 kernel, with records built by field name."""
     table = SkillTable.from_skills(
@@ -157,7 +159,7 @@ def run_proposed(
     schedule = SCHEDULE._replace(
         episodes=episodes, max_steps=max_steps, alpha=alpha, gamma=gamma, tau0=tau0
     )
-    rule = RULE._replace(beta=beta, qlam_init=qlam_init)
+    rule = RULE._replace(beta=beta, qlam_init=qlam_init, partial_rule=partial_rule)
     log = EpisodeLog.allocate(episodes, room.blocked.size)
     out = log._asdict()
     out["Q"], out["QL"] = _proposed_experiment(
@@ -249,6 +251,27 @@ def test_bias_of_eq8_decides_a_forced_choice(drawn_room):
     )  # fmt: skip
     # bias 0.2 < 0.22: UP is not taken again (Q((2,1), UP) keeps its first update)
     assert low["Q"][r.state(2, 1), UP] == pytest.approx(-0.22)
+
+
+@pytest.mark.parametrize(
+    ("skill", "partial_rule", "has_rint"),
+    [
+        ([RIGHT] * 5, PARTIAL_SEQUENCE, True),  # cut short by the step limit: partial M
+        ([RIGHT] * 5, PARTIAL_ZERO, False),  # ... or r_int = 0 (SPEC §6)
+        ([RIGHT] * 3, PARTIAL_ZERO, True),  # complete at the step limit: never cut short
+    ],
+)
+def test_cut_short_rule_at_the_step_limit(drawn_room, skill, partial_rule, has_rint):
+    """A skill followed for 3 steps along y = 1 when the step limit (3) ends the episode:
+    one execution, updated at the episode's end; its r_int follows cut_short_intrinsic
+    only if the skill was cut short (k = 3 < T_L = 5), with both halves of its 4 readings
+    non-empty."""
+    out = run_proposed(
+        drawn_room, [skill], [1.0], np.random.default_rng(0), np.random.default_rng(1),
+        beta=1e3, tau0=1e-6, partial_rule=partial_rule,
+    )  # fmt: skip
+    assert out["steps"][0] == 3 and out["collisions"][0] == 0 and out["executions"][0] == 1
+    assert (out["intrinsic"][0] > 0) == has_rint
 
 
 # --- the options kernel: one intra-option update, one interruption -------------------------
