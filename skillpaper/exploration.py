@@ -43,6 +43,9 @@ from .engine.protocol import (
 
 __all__ = [
     "DIAGONAL_BAND",
+    "check_visits_run",
+    "prepared_trials",
+    "run_visits",
     "experiment_visits",
     "visit_counts",
     "trial_rooms",
@@ -61,9 +64,9 @@ __all__ = [
 DIAGONAL_BAND = 2
 
 
-def _setup(config, methods, trials, experiments, seed, workers, episodes):
+def check_visits_run(config, methods, trials, experiments, seed, workers, episodes):
     """The checks of :func:`skillpaper.engine.protocol.run_protocol`; ``episodes`` overrides
-    ``config.episodes``."""
+    ``config.episodes``. Returns ``(config, methods, workers)``."""
     config, methods, _, _, _, workers = check_run(
         config, methods, trials, experiments, seed, workers
     )
@@ -72,12 +75,15 @@ def _setup(config, methods, trials, experiments, seed, workers, episodes):
     return config, methods, workers
 
 
-def _prepare(config, methods, trials, seed, pool) -> list[Trial]:
+def prepared_trials(config, methods, trials, seed, pool) -> list[Trial]:
+    """Trials ``0..trials-1`` drawn on ``pool`` (with skills and options if ``methods`` need
+    them), as a list."""
     return list(prepare_trials(config, methods, trials, seed, pool))
 
 
-def _run_visits(config, methods, prepared, experiments, seed, pool) -> np.ndarray:
-    """The counts of every (method, trial, experiment) of ``prepared`` trials."""
+def run_visits(config, methods, prepared, experiments, seed, pool) -> np.ndarray:
+    """The counts of every (method, trial, experiment) of ``prepared`` trials: int64
+    ``visits[method, trial, experiment, state, action]``, run on ``pool``."""
     n_states = prepared[0].room.blocked.size
     out = np.zeros((len(methods), len(prepared), experiments, n_states, 4), dtype=np.int64)
 
@@ -113,10 +119,12 @@ def experiment_visits(
     Returns
         int64 ``visits[method, trial, experiment, state, action]``.
     """
-    config, methods, workers = _setup(config, methods, trials, experiments, seed, workers, episodes)
+    config, methods, workers = check_visits_run(
+        config, methods, trials, experiments, seed, workers, episodes
+    )
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        prepared = _prepare(config, methods, trials, seed, pool)
-        return _run_visits(config, methods, prepared, experiments, seed, pool)
+        prepared = prepared_trials(config, methods, trials, seed, pool)
+        return run_visits(config, methods, prepared, experiments, seed, pool)
 
 
 def visit_counts(

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from .engine.environment import ACTION_DELTAS, ACTION_NAMES, Room
+from .engine.environment import ACTION_DELTAS, ACTION_NAMES, Room, action_arrows
 
 __all__ = [
     "OBSTACLE_COLOR",
@@ -56,7 +56,6 @@ __all__ = [
 #: Obstacles are "depicted as green box" (Sec. II).
 OBSTACLE_COLOR = "#4daf4a"
 WALL_COLOR = "0.55"
-_ARROWS = "↑→↓←"
 
 
 def _new_axes(ax, figsize=(5.0, 5.0)):
@@ -592,7 +591,7 @@ def _option_layer(ax, room, trial, k, area, size, width=0.012):
 
 def action_string(actions) -> str:
     """Arrows for an action sequence (UP=0 ↑, RIGHT=1 →, DOWN=2 ↓, LEFT=3 ←)."""
-    return "".join(_ARROWS[int(a)] for a in actions)
+    return action_arrows(actions)
 
 
 # ---------------------------------------------------------------------------------------

@@ -36,7 +36,16 @@ from functools import cached_property
 
 import numpy as np
 
-from .engine.environment import DOWN, LEFT, RIGHT, UP, Room, generate_room
+from .engine.environment import (
+    ACTION_ARROWS,
+    DOWN,
+    LEFT,
+    RIGHT,
+    UP,
+    Room,
+    action_arrows,
+    generate_room,
+)
 from .engine.invariant_feature import half_split, invariant_feature
 from .engine.skills import feature_sequence
 
@@ -69,7 +78,6 @@ PAPER_M = {"M1": -70.47, "M2": -70.47, "M3": -31.25, "M4": -39.85}
 
 _DELTA = {UP: (0, 1), RIGHT: (1, 0), DOWN: (0, -1), LEFT: (-1, 0)}
 _MIRROR = {UP: UP, DOWN: DOWN, RIGHT: LEFT, LEFT: RIGHT}
-_ARROW = {UP: "↑", RIGHT: "→", DOWN: "↓", LEFT: "←"}
 
 #: Interior cells per side of the Figs. 3-4 room (the test room's size, Sec. IV-A).
 FIG3_ROOM_SIZE = 15
@@ -114,7 +122,7 @@ class GridPath:
             s2, collided = self.room.step(s, int(a))
             if collided:
                 raise ValueError(
-                    f"path {self.name!r}: move {t} ({_ARROW[int(a)]}) from "
+                    f"path {self.name!r}: move {t} ({ACTION_ARROWS[int(a)]}) from "
                     f"{self.room.cell(s)} collides"
                 )
             s = s2
@@ -144,7 +152,7 @@ class GridPath:
     @property
     def arrows(self) -> str:
         """The action sequence as arrows, e.g. ``"←←↑↑"``."""
-        return "".join(_ARROW[int(a)] for a in self.actions)
+        return action_arrows(self.actions)
 
 
 def make_path(room: Room, start, actions, name: str = "path", metric: str = "euclidean"):

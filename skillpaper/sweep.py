@@ -496,19 +496,21 @@ def visited_fraction(
     """
     import pandas as pd
 
-    from .exploration import _prepare, _run_visits, _setup, free_cells
+    from .exploration import check_visits_run, free_cells, prepared_trials, run_visits
 
     checkpoints = sorted({int(c) for c in checkpoints})
     if not checkpoints or checkpoints[0] < 1:
         raise ValueError(f"checkpoints={checkpoints} must be episode counts >= 1")
-    base, methods, workers = _setup(config, methods, trials, experiments, seed, workers, None)
+    base, methods, workers = check_visits_run(
+        config, methods, trials, experiments, seed, workers, None
+    )
     rows, before = [], None
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        prepared = _prepare(base, methods, trials, seed, pool)
+        prepared = prepared_trials(base, methods, trials, seed, pool)
         free = np.stack([free_cells(tr.room) for tr in prepared])  # [trial, state]
         n_free = free.sum(axis=1)
         for e in checkpoints:
-            visits = _run_visits(
+            visits = run_visits(
                 base.replace(episodes=e), methods, prepared, experiments, seed, pool
             )
             if before is not None and (visits < before).any():

@@ -43,6 +43,8 @@ __all__ = [
     "DOWN",
     "LEFT",
     "ACTION_NAMES",
+    "ACTION_ARROWS",
+    "action_arrows",
     "Room",
     "generate_room",
     "reward_params",
@@ -50,6 +52,8 @@ __all__ = [
 
 UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
 ACTION_NAMES = ("up", "right", "down", "left")
+#: The arrow of each action, for paths and policies in text and figures.
+ACTION_ARROWS = ("↑", "→", "↓", "←")
 #: (dx, dy) of each action.
 ACTION_DELTAS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
 
@@ -152,6 +156,11 @@ def _bfs_distances(blocked, width, goal):
                 queue[tail] = s2
                 tail += 1
     return dist
+
+
+def action_arrows(actions) -> str:
+    """An action sequence as arrows, e.g. ``"→→↑"`` (UP=0 ↑, RIGHT=1 →, DOWN=2 ↓, LEFT=3 ←)."""
+    return "".join(ACTION_ARROWS[int(a)] for a in actions)
 
 
 def reward_params(step_reward: float, collision_reward: float, goal_reward: float, rule: str):
