@@ -51,7 +51,6 @@ __all__ = [
     "trial_rooms",
     "free_cells",
     "diagonal_band",
-    "state_grid",
     "tried_fractions",
     "start_distances",
     "half_share_cells",
@@ -165,16 +164,6 @@ def diagonal_band(room: Room, k: int = DIAGONAL_BAND) -> np.ndarray:
     s = np.arange(room.blocked.size)
     x, y = s % room.width, s // room.width
     return free_cells(room) & (np.abs(x - y) <= k)
-
-
-def state_grid(room: Room, per_state: np.ndarray) -> np.ndarray:
-    """A per-state array (``[state]``, or ``[state, action]`` summed over actions) as a
-    ``[y, x]`` grid of ``width x width`` cells, walls included (for ``imshow`` with
-    ``origin="lower"``: x to the right, y up, SPEC §1)."""
-    per_state = np.asarray(per_state)
-    if per_state.ndim == 2:
-        per_state = per_state.sum(axis=1)
-    return per_state.reshape(room.width, room.width)
 
 
 def tried_fractions(visits: np.ndarray, room: Room) -> tuple[float, float]:
