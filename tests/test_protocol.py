@@ -296,6 +296,14 @@ def test_a_zero_control_changes_nothing_and_counts_the_episodes(method):
     assert control[STOP] == 0 and control[EPISODES_DONE] == SMALL.episodes
 
 
+@pytest.mark.parametrize(
+    "control", [np.zeros(2, np.int32), np.zeros(3, np.int64), np.zeros((4, 2), np.int64)[:, 0]]
+)
+def test_a_bad_control_array_is_refused(control):
+    with pytest.raises(ValueError, match="control must be"):
+        run_experiment("q_learning", SMALL, prepare_trial(SMALL, 0, 0), 0, 0, control)
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_a_set_stop_flag_runs_no_episode(method):
     trial = prepare_trial(SMALL, 0, 0)

@@ -162,7 +162,15 @@ def run_experiment(
     log = EpisodeLog.allocate(config.episodes, room.blocked.size)
     grid = Grid.from_room(room, config)
     schedule = Schedule.from_config(config)
-    control = new_control() if control is None else control
+    if control is None:
+        control = new_control()
+    elif not (
+        isinstance(control, np.ndarray)
+        and control.dtype == np.int64
+        and control.shape == (2,)
+        and control.flags.c_contiguous
+    ):
+        raise ValueError("control must be a contiguous int64 array of shape (2,) (new_control())")
     rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
     out = log._asdict()
     if method == "q_learning":
