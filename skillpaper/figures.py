@@ -76,7 +76,7 @@ METHOD_COLORS = {
 
 #: Colours of the variants of a sweep (Paul Tol's "muted" scheme without its blue, green and
 #: teal): never a learner's colour, so a colour means one thing on every figure.
-VARIANT_COLORS = ("#882255", "#CC6677", "#332288", "#DDCC77", "#AA4499", "#999933", "#88CCEE")
+VARIANT_COLORS = ("#882255", "#CC6677", "#332288", "#AA4499", "#999933", "#88CCEE", "#DDCC77")
 
 #: Colours of the two paths of Figs. 3-4 (the paper's red and blue lines).
 RED, BLUE = "#D55E00", "#332288"
@@ -127,6 +127,12 @@ VARIANT_NAMES = {
     ("singular_handling", "ridge"): "ridge inverse",
 }
 
+#: Names of variants that change several settings at once.
+_COMBINED_NAMES = {
+    frozenset({("skill_value_extrinsic", False), ("skill_value_bootstrap", False)}):
+        "neither R_Λ nor bootstrap in eq. (5)",
+}  # fmt: skip
+
 #: Symbols of numeric settings in :func:`variant_name`.
 _SYMBOLS = {
     "beta": "β", "rho": "ρ", "r_p": "r_p", "n_obstacles": "obstacles", "n_skills": "skills",
@@ -141,6 +147,9 @@ def variant_name(changes) -> str:
     string such as ``skill_value_extrinsic=False``)."""
     if not changes:
         return "paper's setting"
+    items = frozenset(changes.items())
+    if items in _COMBINED_NAMES:
+        return _COMBINED_NAMES[items]
     parts = []
     for field, value in changes.items():
         if (field, value) in VARIANT_NAMES:
