@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from .engine.environment import ACTION_DELTAS, ACTION_NAMES, Room, action_arrows
+from .engine.environment import ACTION_ARROWS, ACTION_DELTAS, ACTION_NAMES, Room, action_arrows
 
 __all__ = [
     "OBSTACLE_COLOR",
@@ -955,7 +955,7 @@ def figure_2_schematic(length: int = 8, sensor_range: int = 2):
     for k, (p, color) in enumerate(((left, RED), (right, BLUE))):
         readings = room.range_readings(*p.cells[mid])
         ax1.bar(x + (k - 0.5) * 0.38, readings, width=0.38, color=color, label=p.name)
-    ax1.set_xticks(x, [f"{_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)])
+    ax1.set_xticks(x, [f"{ACTION_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)])
     ax1.set(ylabel="free cells", ylim=(0, sensor_range + 1.5),
             title=f"Readings at step {mid}: differ")  # fmt: skip
     ax1.legend(loc="upper center", ncols=1)
@@ -987,7 +987,7 @@ def figure_5_schematic(config=None, skill_values=(1.0, -1.0), q_values=(-0.3, -0
     fig = Figure(figsize=(COLUMN_WIDTH, 3.0 * len(skill_values) + 0.6), layout="constrained")
     axes = np.atleast_2d(fig.subplots(len(skill_values), 2))
     x = np.arange(4)
-    names = [f"{_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)]
+    names = [f"{ACTION_ARROWS[a]} {ACTION_NAMES[a]}" for a in range(4)]
     for (ax_q, ax_p), qs in zip(axes, skill_values, strict=True):
         bias = cfg.beta * cfg.gamma ** (-(t_skill - 1)) * qs
         biased = q.copy()
@@ -1012,7 +1012,7 @@ def figure_5_schematic(config=None, skill_values=(1.0, -1.0), q_values=(-0.3, -0
             xytext=(0, 6), textcoords="offset points", ha="center", fontsize=10,
         )  # fmt: skip
     fig.suptitle(
-        f"How the skill value biases the choice of the skill's action ({_ARROWS[skill_action]}), "
+        f"How the skill value biases the choice of the skill's action ({ACTION_ARROWS[skill_action]}), "
         f"β = {cfg.beta:g}\n(after the paper's Fig. 5)"
     )
     return fig
