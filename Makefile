@@ -1,5 +1,7 @@
 # skillpaper: build, test and benchmark entry points.
-#   make venv   create .venv and install the package with [test,book] extras
+#   make venv   create .venv with exactly the locked packages (uv.lock), [test,book] extras
+#   make lock   re-resolve uv.lock from pyproject.toml (UPGRADE=1: newest versions allowed)
+#   make lock-check  fail if uv.lock is out of date with pyproject.toml
 #   make test   lint + format check + unit tests + every notebook under nbmake (smoke scale)
 #   make book   build the executed Jupyter Book at paper scale into _build/html
 #   make bench  run the benchmarks
@@ -10,18 +12,37 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/install.stamp
 
+# uv installs the lock. The one on PATH is used; without one, pip installs this version into
+# a tools venv (.tools), so a machine with only Python 3.11+ can run every target.
+UV_VERSION := 0.13.15
+TOOLS      := .tools
+UV         ?= $(or $(shell command -v uv 2>/dev/null),$(TOOLS)/bin/uv)
+# uv builds the environment with $(PYTHON), never a downloaded interpreter.
+UV_FLAGS   := --no-python-downloads
+export UV_PROJECT_ENVIRONMENT := $(VENV)
+
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: venv test book browser-test bench clean distclean
+.PHONY: venv lock lock-check test book browser-test bench clean distclean
 
 venv: $(STAMP)
 
-# Redone only when pyproject.toml changes (or the venv is missing).
-$(STAMP): pyproject.toml
-	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --upgrade pip
-	$(PY) -m pip install -e ".[test,book]"
+$(TOOLS)/bin/uv:
+	$(PYTHON) -m venv $(TOOLS)
+	$(TOOLS)/bin/python -m pip install --quiet "uv==$(UV_VERSION)"
+
+# Exactly the locked set, the package itself editable; packages not in the lock are removed.
+# --locked refuses a uv.lock that is out of date with pyproject.toml (run `make lock`).
+# Redone only when pyproject.toml or uv.lock changes (or the venv is missing).
+$(STAMP): pyproject.toml uv.lock | $(UV)
+	$(UV) sync $(UV_FLAGS) --locked --all-extras --python $(PYTHON)
 	touch $@
+
+lock: | $(UV)
+	$(UV) lock $(UV_FLAGS) --python $(PYTHON) $(if $(UPGRADE),--upgrade)
+
+lock-check: | $(UV)
+	$(UV) lock $(UV_FLAGS) --python $(PYTHON) --check
 
 test: venv
 	$(VENV)/bin/ruff check .
@@ -60,4 +81,4 @@ clean:
 		\( -name __pycache__ -o -name .ipynb_checkpoints \) -type d -print0 | xargs -0 -r rm -rf
 
 distclean: clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(TOOLS)
