@@ -35,7 +35,7 @@ $(TOOLS)/bin/uv:
 # --locked refuses a uv.lock that is out of date with pyproject.toml (run `make lock`).
 # Redone only when pyproject.toml or uv.lock changes (or the venv is missing).
 $(STAMP): pyproject.toml uv.lock | $(UV)
-	$(UV) sync $(UV_FLAGS) --locked --all-extras --python $(PYTHON)
+	$(UV) sync $(UV_FLAGS) --locked --all-extras --compile-bytecode --python $(PYTHON)
 	touch $@
 
 lock: | $(UV)

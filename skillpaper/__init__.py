@@ -9,6 +9,10 @@ the protocol of Sec. IV-B (:mod:`skillpaper.protocol`), shared cached runs
 (:mod:`skillpaper.cache`), config sweeps (``skillpaper.sweep``), statistics
 (:mod:`skillpaper.stats`) and the paper's figures (:mod:`skillpaper.figures`,
 :mod:`skillpaper.curves`).
+
+Importing the package registers the Gymnasium environment
+``skillpaper/SelectiveExplorationGrid-v0`` (:mod:`skillpaper.gym_env`, registered by
+:mod:`skillpaper.gym_registration`).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -18,6 +22,7 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+source"
 
+from . import gym_registration
 from .cache import cached_protocol
 from .config import CHOICES, PaperConfig
 from .environment import ACTION_NAMES, DOWN, LEFT, RIGHT, UP, Room, generate_room
@@ -27,6 +32,8 @@ from .protocol import METHODS, Results, Trial, prepare_trial, run_experiment, ru
 from .scale import current_scale
 from .skills import Skill, acquire_skill, feature_sequence
 from .sweep import SweepResult, sweep  # note: shadows the module name skillpaper.sweep
+
+gym_registration.register()  # guarded: a second import or a reload registers nothing
 
 __all__ = [
     "__version__",

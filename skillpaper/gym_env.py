@@ -1,16 +1,17 @@
 """The test room of Sec. IV-A as a Gymnasium environment.
 
-Importing this module registers ``skillpaper/SelectiveExplorationGrid-v0``::
+Importing the package (``import skillpaper``) registers ``skillpaper/SelectiveExplorationGrid-v0``
+(:mod:`skillpaper.gym_registration`)::
 
     import gymnasium as gym
-    import skillpaper.gym_env  # noqa: F401  (registers the id)
+    import skillpaper  # noqa: F401  (registers the id)
 
     env = gym.make("skillpaper/SelectiveExplorationGrid-v0", layout_seed=0)
     obs, info = env.reset(seed=1)
     obs, reward, terminated, truncated, info = env.step(1)  # RIGHT
 
-``gym.make("skillpaper.gym_env:skillpaper/SelectiveExplorationGrid-v0")`` imports the module
-itself. The environment calls the same rules as the learners: :meth:`Room.step` (the
+``gym.make("skillpaper:skillpaper/SelectiveExplorationGrid-v0")`` imports the package itself,
+so it needs no import. The environment calls the same rules as the learners: :meth:`Room.step` (the
 ``_move`` kernel) for the dynamics, the ``_reward`` kernel with the rewards of
 :class:`~skillpaper.config.PaperConfig`, and :meth:`Room.xi` for the feature vector.
 """
@@ -25,12 +26,10 @@ from gymnasium import spaces
 
 from .config import PaperConfig
 from .environment import ACTION_NAMES, Room, _reward, generate_room, reward_params
+from .gym_registration import ENV_ID
 from .protocol import prepare_trial
 
 __all__ = ["ENV_ID", "SelectiveExplorationGridEnv", "render_room"]
-
-#: The registered id.
-ENV_ID = "skillpaper/SelectiveExplorationGrid-v0"
 
 # Colours of :meth:`SelectiveExplorationGridEnv.render` (RGB).
 _FREE = (255, 255, 255)
@@ -250,7 +249,3 @@ def render_room(room: Room, state: int | None = None, cell_pixels: int = 16) -> 
         disc = (yy - centre) ** 2 + (xx - centre) ** 2 <= (0.35 * px) ** 2
         image[row : row + px, col : col + px][disc] = _AGENT
     return image
-
-
-if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="skillpaper.gym_env:SelectiveExplorationGridEnv")
