@@ -11,6 +11,7 @@ only_build_toc_files: true
 exclude_patterns:
   - _build
   - .venv
+  - .tools
   - .git
   - .ci
   - .pytest_cache
@@ -54,9 +55,11 @@ bibtex_bibfiles:
 
 #######################################################################################
 # HTML
+# No repository is named: the book's own source is offered on the Data page (its git archive,
+# packed by book/_ext/source_downloads.py), so no repository, issues or edit button is shown.
+# The empty url keeps jupyter-book's default (its own repository) out of the pages.
 repository:
-  url: https://github.com/skillpaper/skillpaper  # placeholder; no repository buttons are shown
-  branch: main
+  url: ""
 
 html:
   use_repository_button: false
@@ -64,8 +67,10 @@ html:
   use_edit_page_button: false
   home_page_in_navbar: true
 
+# No launch service (Binder, JupyterHub, Colab) is configured, so no launch button is shown;
+# notebook_interface is the interface a launch button would open.
 launch_buttons:
-  notebook_interface: classic
+  notebook_interface: jupyterlab
 
 #######################################################################################
 # Sphinx
@@ -77,6 +82,7 @@ sphinx:
     - sphinx.ext.autosummary
   local_extensions:
     house_docstrings: book/_ext   # renders the package's plain-text docstrings as valid RST
+    source_downloads: book/_ext   # packs the source archive and the executed notebooks for the Data page
   config:
     numfig: false   # captions name the paper's figure numbers; no book-wide numbering
     autodoc_member_order: bysource
