@@ -10,7 +10,8 @@ results file and in every exported Parquet or CSV file. It names
 - ``python``, ``numpy``, ``numba``: the versions that compute the numbers; ``cpu`` and
   ``platform``: the machine;
 - ``config_sha256``: a SHA-256 (16 hex digits) of the settings (:func:`config_hash`);
-  ``seed``: the master seed; ``created_utc``: when the record was made.
+  ``seed``: the master seed; ``created_utc``: when the record was made, and ``recorded``:
+  by what (``"run"``: the run itself, see :func:`provenance_of` for the others).
 
 The source is found in one of two ways. In a git checkout (``source: "git"``) the commit is
 ``HEAD`` and the tree is dirty when ``git status`` lists any change or untracked file. In a
@@ -50,6 +51,7 @@ __all__ = [
     "config_hash",
     "cpu_model",
     "provenance",
+    "provenance_of",
     "locked_environment",
     "write_source_archive",
 ]
@@ -185,13 +187,13 @@ def _version_of(name: str) -> str | None:
         return None
 
 
-def provenance(config=None, seed: int | None = None) -> dict:
+def provenance(config=None, seed: int | None = None, recorded: str = "run") -> dict:
     """The provenance record of a run of ``config`` with master seed ``seed`` made now (see
     the module docstring for the fields). ``config_sha256`` and ``seed`` are ``None`` when
-    not given."""
+    not given; ``recorded`` says when the record was made (``"run"``: by the run itself)."""
     from . import __version__
 
-    record = {"package": "skillpaper", "version": __version__}
+    record = {"package": "skillpaper", "version": __version__, "recorded": recorded}
     record.update(source_state())
     record.update(
         lock_sha256=lock_hash(),
@@ -205,6 +207,16 @@ def provenance(config=None, seed: int | None = None) -> dict:
         created_utc=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     )
     return record
+
+
+def provenance_of(results, when: str) -> dict:
+    """``results.meta["provenance"]``, the record its run made; for results without one
+    (made by hand, or read from a file written before runs kept one) a record made now, with
+    ``"recorded": when`` (``"save"``, ``"export"``)."""
+    record = results.meta.get("provenance")
+    if isinstance(record, dict):
+        return record
+    return provenance(results.config, results.seed, recorded=when)
 
 
 def locked_environment(packages=RESULT_PACKAGES, root: Path | None = None) -> list[dict]:
@@ -251,13 +263,6 @@ def _git_manifest(root: Path) -> dict:
     return files
 
 
-def _atomic_target(dest: Path):
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".tmp")
-    os.close(fd)
-    return Path(tmp)
-
-
 def write_source_archive(dest, root: Path | None = None) -> dict:
     """Pack the source at ``root`` (default :func:`repository_root`) into the gzipped tar
     ``dest``, unpacking into ``skillpaper/``; returns the archive's manifest.
@@ -271,6 +276,8 @@ def write_source_archive(dest, root: Path | None = None) -> dict:
     atomically. Raises ``RuntimeError`` when ``root`` is neither.
     """
     import tarfile
+
+    from .results import atomic_write
 
     dest = Path(dest)
     root = repository_root() if root is None else Path(root)
@@ -294,24 +301,18 @@ def write_source_archive(dest, root: Path | None = None) -> dict:
                 "This archive holds the commit, without the changes below.\n\n"
                 f"git status --porcelain:\n{status}\n\ngit diff HEAD:\n{diff}\n"
             )
-        tmp = _atomic_target(dest)
-        try:
-            with tempfile.TemporaryDirectory() as extra:
-                added = [Path(extra) / SOURCE_MANIFEST]
-                added[0].write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
-                if note is not None:
-                    added.append(Path(extra) / DIRTY_NOTE)
-                    added[1].write_text(note, encoding="utf-8")
-                subprocess.run(
-                    ["git", "-C", str(root), "archive", "--format=tar.gz",
-                     f"--prefix={ARCHIVE_PREFIX}/", *(f"--add-file={p}" for p in added),
-                     "-o", str(tmp), "HEAD"],
-                    check=True, capture_output=True, timeout=300,
-                )  # fmt: skip
-            os.replace(tmp, dest)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        with atomic_write(dest) as tmp, tempfile.TemporaryDirectory() as extra:
+            added = [Path(extra) / SOURCE_MANIFEST]
+            added[0].write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
+            if note is not None:
+                added.append(Path(extra) / DIRTY_NOTE)
+                added[1].write_text(note, encoding="utf-8")
+            subprocess.run(
+                ["git", "-C", str(root), "archive", "--format=tar.gz",
+                 f"--prefix={ARCHIVE_PREFIX}/", *(f"--add-file={p}" for p in added),
+                 "-o", str(tmp), "HEAD"],
+                check=True, capture_output=True, timeout=300,
+            )  # fmt: skip
         return manifest
     previous = _read_manifest(root)
     if previous is None:
@@ -321,36 +322,28 @@ def write_source_archive(dest, root: Path | None = None) -> dict:
         )
     changed = _changed_files(root, previous)
     manifest = {**previous, "packed_from": "archive", "dirty": bool(changed)}
-    tmp = _atomic_target(dest)
-    try:
-        with tarfile.open(tmp, "w:gz") as tar:
-            for name, entry in sorted(previous["files"].items()):
-                path = root / name
-                if not path.is_file():
-                    continue
-                info = tar.gettarinfo(str(path), arcname=f"{ARCHIVE_PREFIX}/{name}")
-                info.mode = int(entry.get("mode", "100644"), 8) & 0o777
-                with path.open("rb") as fh:
-                    tar.addfile(info, fh)
-            extras = {SOURCE_MANIFEST: json.dumps(manifest, indent=1) + "\n"}
-            if changed:
-                extras[DIRTY_NOTE] = (
-                    f"The book was built from a tree unpacked from the archive of commit "
-                    f"{manifest.get('commit')}, with these files changed or missing "
-                    "(this archive holds them as they were in that tree):\n"
-                    + "\n".join(changed)
-                    + "\n"
-                )
-            for name, text in extras.items():
-                data = text.encode("utf-8")
-                info = tarfile.TarInfo(f"{ARCHIVE_PREFIX}/{name}")
-                info.size, info.mode = len(data), 0o644
-                info.mtime = int(_dt.datetime.now(_dt.UTC).timestamp())
-                tar.addfile(info, io.BytesIO(data))
-        os.replace(tmp, dest)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_write(dest) as tmp, tarfile.open(tmp, "w:gz") as tar:
+        for name, entry in sorted(previous["files"].items()):
+            path = root / name
+            if not path.is_file():
+                continue
+            info = tar.gettarinfo(str(path), arcname=f"{ARCHIVE_PREFIX}/{name}")
+            info.mode = int(entry.get("mode", "100644"), 8) & 0o777
+            with path.open("rb") as fh:
+                tar.addfile(info, fh)
+        extras = {SOURCE_MANIFEST: json.dumps(manifest, indent=1) + "\n"}
+        if changed:
+            extras[DIRTY_NOTE] = (
+                f"The book was built from a tree unpacked from the archive of commit "
+                f"{manifest.get('commit')}, with these files changed or missing "
+                "(this archive holds them as they were in that tree):\n" + "\n".join(changed) + "\n"
+            )
+        for name, text in extras.items():
+            data = text.encode("utf-8")
+            info = tarfile.TarInfo(f"{ARCHIVE_PREFIX}/{name}")
+            info.size, info.mode = len(data), 0o644
+            info.mtime = int(_dt.datetime.now(_dt.UTC).timestamp())
+            tar.addfile(info, io.BytesIO(data))
     return manifest
 
 

@@ -158,15 +158,19 @@ class Results:
     # --- persistence ------------------------------------------------------------------
     def save(self, path) -> Path:
         """Write to ``path`` (a compressed ``.npz``: the arrays plus a JSON header with the
-        config, methods, seed and package version). Written atomically: a temporary file in
-        the same directory, then renamed."""
+        config, methods, seed, package version and the run's provenance,
+        ``meta["provenance"]``, see :mod:`skillpaper.provenance`; results without one get a
+        record made now, marked ``"recorded": "save"``). Written atomically: a temporary file
+        in the same directory, then renamed."""
+        from .provenance import provenance_of
+
         path = Path(path)
         header = {
             "format": RESULTS_FORMAT,
             "config": self.config.to_dict(),
             "methods": list(self.methods),
             "seed": self.seed,
-            "meta": self.meta,
+            "meta": {**self.meta, "provenance": provenance_of(self, "save")},
         }
         arrays = {name: self.metric(name) for name in METRICS}
         arrays.update(

@@ -162,7 +162,7 @@ def test_run_writes_results(capsys, tmp_path, suffix):
         assert len(frame) == 2 * 2 * 1 * 5
         assert list(frame.columns[:4]) == ["method", "trial", "experiment", "episode"]
     else:
-        frame = pd.read_csv(out)
+        frame = pd.read_csv(out, comment="#")
         assert len(frame) == 2 * 2 * 5 and "shortest_path" in frame.columns
 
 
@@ -192,7 +192,7 @@ def test_reproduce_smoke(capsys, tmp_path):
     res = Results.load(out / "results.npz")
     assert len(frame) == res.steps.size == 3 * 3 * 2 * 60  # smoke: 3 x 2 x 60, 3 methods
     np.testing.assert_array_equal(frame["steps"].to_numpy(), res.steps.reshape(-1))
-    means = pd.read_csv(out / "results_trial_means.csv")
+    means = pd.read_csv(out / "results_trial_means.csv", comment="#")
     assert len(means) == 3 * 3 * 60
     curves = res.trial_curves("steps")
     got = means.set_index(["method", "trial", "episode"])["steps"]

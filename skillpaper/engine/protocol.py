@@ -307,6 +307,7 @@ def run_protocol(
             skill_lengths[t, k] = sk.length
             skill_M[t, k] = sk.M
     from .. import __version__
+    from ..provenance import provenance
     from . import code_fingerprint
 
     return Results(
@@ -323,6 +324,7 @@ def run_protocol(
             "experiments": experiments,
             "workers": workers,
             "elapsed_seconds": round(time.perf_counter() - started, 3),
+            "provenance": provenance(config, seed),  # the code, packages and machine of this run
         },
         **arrays,
     )
