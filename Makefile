@@ -56,11 +56,12 @@ test: venv
 	fi
 
 # The execution cache of jupyter-book is keyed by the notebooks' code only: when the
-# package's source changes, it is dropped so that no page shows results of older code.
+# package's source or the locked packages change, it is dropped so that no page shows results
+# of older code.
 book: venv
-	@fp=$$(find skillpaper -name "*.py" | LC_ALL=C sort | xargs cat | sha256sum | cut -c1-16); \
+	@fp=$$( { find skillpaper -name "*.py" | LC_ALL=C sort | xargs cat; cat uv.lock; } | sha256sum | cut -c1-16); \
 	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
-		echo "package source changed: dropping the execution cache and the doctrees"; \
+		echo "package source or uv.lock changed: dropping the execution cache and the doctrees"; \
 		rm -rf _build/.jupyter_cache _build/.doctrees _build/jupyter_execute; \
 	fi; \
 	echo "SKILLPAPER_SCALE=paper $(VENV)/bin/jupyter-book build . -W --keep-going"; \
