@@ -11,6 +11,7 @@ import zipfile
 from pathlib import Path
 from types import SimpleNamespace
 
+import nbformat
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -38,19 +39,37 @@ def _app(tmp_path: Path, srcdir: Path):
     )
 
 
+def _notebook(name: str):
+    """A small executed notebook: one printed output and one glued value (display=False)."""
+    nb = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell(f"print({name!r})")
+    cell.outputs = [
+        nbformat.v4.new_output("stream", name="stdout", text=f"{name}\n"),
+        nbformat.v4.new_output(
+            "display_data",
+            data={"application/papermill.record/text/plain": "42"},
+            metadata={"scrapbook": {"name": "x", "mime_prefix": "application/papermill.record/"}},
+        ),
+    ]
+    nb.cells = [cell]
+    return nb
+
+
 def test_notebooks_archive_holds_every_executed_chapter(tmp_path):
     src = tmp_path / "src"
     executed = tmp_path / "_build" / "jupyter_execute" / "book"
     executed.mkdir(parents=True)
-    for name in ("intro", "data"):
-        (executed / f"{name}.ipynb").write_text(f'{{"name": "{name}"}}')
-    (executed / "stale.ipynb").write_text("{}")  # not a chapter of this build
+    for name in ("intro", "data", "stale"):  # stale: not a chapter of this build
+        nbformat.write(_notebook(name), executed / f"{name}.ipynb")
     app = _app(tmp_path, src)
     env = Env(src, {"book/intro": ".ipynb", "book/data": ".ipynb", "book/api": ".md"})
     hook._pack_notebooks(app, env)
     with zipfile.ZipFile(src / hook.DOWNLOADS / hook.NOTEBOOKS_ARCHIVE) as zf:
         assert sorted(zf.namelist()) == ["book/data.ipynb", "book/intro.ipynb"]
-        assert zf.read("book/intro.ipynb") == b'{"name": "intro"}'
+        nb = nbformat.reads(zf.read("book/intro.ipynb").decode(), as_version=4)
+    stream, glued = nb.cells[0].outputs
+    assert stream.text == "intro\n"
+    assert glued.data == {"text/plain": "42"}  # shown by any notebook viewer
 
 
 def test_a_chapter_without_its_executed_notebook_is_a_warning(tmp_path, monkeypatch):
