@@ -50,7 +50,7 @@ def test_registration_before_gymnasium_is_imported():
 def test_make_with_module_prefix_needs_no_import():
     out = _run(
         "import sys, gymnasium\n"
-        f"env = gymnasium.make('skillpaper:{ENV_ID}', layout_seed=0, max_steps=5)\n"
+        f"env = gymnasium.make('skillpaper:{ENV_ID}', layout_seed=0, max_steps=50)\n"
         "obs, info = env.reset(seed=1)\n"
         "print('skillpaper' in sys.modules, type(env.unwrapped).__name__, obs['xi'][0])\n"
     )
