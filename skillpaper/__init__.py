@@ -9,6 +9,10 @@ the protocol of Sec. IV-B (:mod:`skillpaper.engine.protocol`), shared cached run
 (:mod:`skillpaper.cache`), config sweeps (``skillpaper.sweep``), statistics
 (:mod:`skillpaper.stats`) and the paper's figures (:mod:`skillpaper.figures`,
 :mod:`skillpaper.curves`).
+
+Importing the package registers the Gymnasium environment
+``skillpaper/SelectiveExplorationGrid-v0`` (:mod:`skillpaper.gym_env`, registered by
+:mod:`skillpaper.gym_registration`).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -17,6 +21,8 @@ try:
     __version__ = version("skillpaper")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+source"
+
+from . import gym_registration  # imports nothing of the package (no kernel)
 
 # first, before any kernel is loaded: a corrupted numba cache is recompiled, not a crash
 from . import numba_cache as _numba_cache  # noqa: F401
@@ -30,6 +36,8 @@ from .engine.skills import Skill, acquire_skill, feature_sequence
 from .results import Results
 from .scale import current_scale
 from .sweep import SweepResult, sweep  # note: shadows the module name skillpaper.sweep
+
+gym_registration.register()  # guarded: a second import or a reload registers nothing
 
 __all__ = [
     "__version__",
