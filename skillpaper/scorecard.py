@@ -48,7 +48,6 @@ episode]``). Episodes are numbered from 0 (SPEC §8, episode numbering).
 from __future__ import annotations
 
 import functools
-import html
 import math
 import warnings
 from collections.abc import Callable, Iterable, Mapping
@@ -58,6 +57,14 @@ import numpy as np
 import pandas as pd
 
 from .paths import PAPER_M, figure_4_relations
+from .presentation import (
+    CHAPTERS,
+    LINKED_CHAPTERS,
+    fact_html,
+    findings_markdown,
+    mark_html,
+    to_markdown,
+)
 from .stats import (
     converged,
     format_p,
@@ -112,45 +119,6 @@ MARKS = (REPRODUCED, PARTLY, NOT_REPRODUCED, BY_CONSTRUCTION)
 CLAIM_MARKS = (REPRODUCED, PARTLY, NOT_REPRODUCED)
 #: Columns of a scorecard frame.
 COLUMNS = ("key", "claim", "source", "reading", "paper_says", "we_find", "mark", "chapter")
-
-#: Icon and colour of each mark (the colour is never the only cue: icon and word go with it).
-MARK_STYLE = {
-    REPRODUCED: ("✔", "#007a5a"),
-    PARTLY: ("◐", "#8a5a00"),
-    NOT_REPRODUCED: ("✘", "#b3261e"),
-    BY_CONSTRUCTION: ("⊘", "#555555"),
-}
-
-#: The book's chapters (file stem -> title), in reading order.
-CHAPTERS = {
-    "intro": "Introduction and scorecard",
-    "gridworld": "Grid world and sensors",
-    "invariant_feature": "The affine invariant feature",
-    "skills_options": "Skills and options",
-    "main_results": "Main results",
-    "ablation_beta": "Ablation: bias intensity β",
-    "ablation_intrinsic": "Ablation: the intrinsic reward",
-    "sensitivity": "Sensitivity to the interpretations",
-    "compute": "Compute",
-    "data": "Data",
-    "discussion": "Discussion",
-    "interpretations": "Interpretations",
-}
-#: Chapters a scorecard row may link to (those in the table of contents). A row whose chapter
-#: is not listed here shows the chapter's title without a link.
-LINKED_CHAPTERS = (
-    "gridworld",
-    "invariant_feature",
-    "skills_options",
-    "main_results",
-    "ablation_beta",
-    "ablation_intrinsic",
-    "sensitivity",
-    "discussion",
-    "compute",
-    "data",
-    "interpretations",
-)
 
 #: M values printed in Sec. II for the paths of Figs. 3 (M1 = M2) and 4 (M3 longer, M4
 #: shorter walk-around), as kept by :mod:`skillpaper.paths`.
@@ -1230,85 +1198,3 @@ def singular_skills(config, trials: int, seed: int = 0) -> tuple[int, int]:
             singular += bool(w[0] <= config.pinv_rcond * w[-1])
             total += 1
     return singular, total
-
-
-# ---------------------------------------------------------------------------------------
-# Rendering
-# ---------------------------------------------------------------------------------------
-def _slug(mark: str) -> str:
-    return mark.replace(" ", "-")
-
-
-def mark_html(mark: str, key: str | None = None) -> str:
-    """A mark as the book shows it: icon, colour and word in one span (class ``sp-mark``,
-    ``data-claim`` the row's key)."""
-    if mark not in MARKS:
-        raise ValueError(f"mark {mark!r} is not one of {MARKS}")
-    icon, colour = MARK_STYLE[mark]
-    claim = f' data-claim="{html.escape(key)}"' if key else ""
-    return (
-        f'<span class="sp-mark sp-mark-{_slug(mark)}"{claim} '
-        f'style="color:{colour};font-weight:600">{icon}&nbsp;{mark}</span>'
-    )
-
-
-def fact_html(fact: Fact) -> str:
-    """A shared number as the book shows it: a span (class ``sp-fact``, ``data-fact`` its
-    key) around its text."""
-    return (
-        f'<span class="sp-fact" data-fact="{html.escape(fact.key)}">{html.escape(fact.text)}</span>'
-    )
-
-
-def _cell(text) -> str:
-    from .interpretations import link_spec
-
-    return link_spec(str(text).replace("|", "\\|").replace("\n", " "))
-
-
-def _chapter_link(stem: str, linked: Iterable[str], anchor: str | None = None) -> str:
-    title = CHAPTERS[stem]
-    if stem not in set(linked):
-        return title
-    if anchor:
-        return f"{{ref}}`{title} <{anchor}>`"
-    return f"[{title}]({stem}.ipynb)"
-
-
-def to_markdown(card: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
-    """The scorecard as a Markdown (MyST) pipe table of five columns: #, the mark
-    (:func:`mark_html`, second so that a narrow screen shows it), the claim with its source
-    (a link to the chapter that shows it when the chapter is in ``linked``), what the paper
-    says (and, in italics, which part of the claim is our reading) and what we find. Rows that cannot be reproduced by construction are
-    numbered apart (C1, C2, ...), after the claims."""
-    linked = tuple(linked)
-    head = "| # | Mark | Claim | The paper says | We find |\n|---|---|---|---|---|\n"
-    decided = card[card["mark"] != BY_CONSTRUCTION]
-    apart = card[card["mark"] == BY_CONSTRUCTION]
-    lines = []
-    for prefix, part in (("", decided), ("C", apart)):
-        for i, r in enumerate(part.itertuples(index=False), start=1):
-            title = _cell(r.claim)
-            if r.chapter in linked:
-                title = f"[{title}]({r.chapter}.ipynb)"
-            says = _cell(r.paper_says)
-            if r.reading:
-                says += f"; *our reading: {_cell(r.reading)}*"
-            lines.append(
-                f"| {prefix}{i} | {mark_html(r.mark, r.key)} | {title} ({_cell(r.source)}) | "
-                f"{says} | {_cell(r.we_find)} |"
-            )
-    return head + "\n".join(lines) + "\n"
-
-
-def findings_markdown(findings: pd.DataFrame, linked: Iterable[str] = LINKED_CHAPTERS) -> str:
-    """The findings as a Markdown pipe table: #, finding, what we find, the number, the
-    chapter (a link)."""
-    linked = tuple(linked)
-    head = "| # | Finding | We find | Number | Shown in |\n|---|---|---|---|---|\n"
-    lines = [
-        f"| {i} | {_cell(r.finding)} | {_cell(r.we_find)} | {_cell(r.number)} | "
-        f"{_chapter_link(r.chapter, linked, r.anchor)} |"
-        for i, r in enumerate(findings.itertuples(index=False), start=1)
-    ]
-    return head + "\n".join(lines) + "\n"

@@ -264,6 +264,15 @@ def test_counts_and_markdown():
     assert "](" not in unlinked and "Affinely related paths" in unlinked
 
 
+def test_every_mark_has_an_icon_and_a_colour():
+    from skillpaper.presentation import MARK_STYLE
+
+    assert set(MARK_STYLE) == set(sc.MARKS)
+    assert len({icon for icon, _ in MARK_STYLE.values()}) == len(sc.MARKS)
+    with pytest.raises(ValueError, match="not one of"):
+        sc.mark_html("maybe")
+
+
 def test_a_finding_is_one_registered_function():
     before = list(sc.FINDINGS)
     try:
