@@ -43,6 +43,16 @@ __all__ = [
     "plateau_episode",
     "format_p",
     "claim_checks",
+    "iqm",
+    "iqm_ci",
+    "probability_of_improvement",
+    "probability_of_improvement_ci",
+    "run_score_distribution",
+    "performance_profile",
+    "iqm_curve",
+    "holm",
+    "robust_table",
+    "improvement_table",
 ]
 
 #: The per-trial statistics of :func:`trial_statistic` (SPEC §8).
@@ -506,4 +516,263 @@ def claim_checks(results: Results, seed: int = _SEED) -> pd.DataFrame:
             "not run (needs all three methods)", None, "Fig. 10")  # fmt: skip
     frame = pd.DataFrame(rows, columns=["claim", "paper_says", "we_find", "holds", "figure"])
     frame["holds"] = pd.Series([r["holds"] for r in rows], dtype=object)  # True/False/None
+    return frame
+
+
+# --- robust statistics (Agarwal et al. 2021) -------------------------------------------------
+# "Deep reinforcement learning at the edge of the statistical precipice" (NeurIPS 2021)
+# recommends, beside (or instead of) a test of means: the interquartile mean with stratified
+# bootstrap CIs, the probability of improvement, run-score distributions (performance profiles)
+# with confidence bands, and IQM curves. Here there is one task, so the stratified bootstrap is
+# the ordinary percentile bootstrap over the runs. The unit of resampling is the caller's
+# axis 0 (the book uses trials, the paired unit of SPEC §8). Lower is better for steps.
+
+#: Trimmed share on each side for the interquartile mean.
+IQM_TRIM = 0.25
+
+
+def iqm(x: np.ndarray, axis: int | None = 0) -> np.ndarray | float:
+    """Interquartile mean: the mean of the middle 50% of ``x`` along ``axis``
+    (``scipy.stats.trim_mean(x, 0.25)``; with n values, floor(n/4) are cut at each end).
+
+    Agarwal et al. 2021: robust to outlying runs (unlike the mean) and less noisy than the
+    median. ``axis=None`` pools every value. NaN values raise ``ValueError``."""
+    x = np.asarray(x, dtype=np.float64)
+    if np.isnan(x).any():
+        raise ValueError("iqm: x contains NaN")
+    if x.size == 0:
+        raise ValueError("iqm: x is empty")
+    out = sps.trim_mean(x, IQM_TRIM, axis=axis)
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def iqm_ci(
+    x: np.ndarray,
+    confidence: float = 0.95,
+    n_resamples: int = _RESAMPLES,
+    seed: int = _SEED,
+) -> tuple[float, float, float]:
+    """``(iqm, low, high)`` of ``x[run]``: the IQM and its percentile bootstrap CI
+    (scipy.stats.bootstrap, runs resampled with replacement, fixed seed).
+
+    Fewer than two runs give ``(iqm, nan, nan)``; constant data give the constant thrice."""
+    x = np.asarray(x, dtype=np.float64).ravel()
+    centre = iqm(x)
+    if x.size < 2:
+        return centre, float("nan"), float("nan")
+    if np.all(x == x[0]):
+        return centre, centre, centre
+    res = sps.bootstrap(
+        (x,),
+        lambda a, axis: sps.trim_mean(a, IQM_TRIM, axis=axis),
+        vectorized=True,
+        confidence_level=confidence,
+        n_resamples=n_resamples,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
+    return centre, float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def probability_of_improvement(
+    x: np.ndarray, y: np.ndarray, paired: bool = False, lower_is_better: bool = True
+) -> float:
+    """P(X improves on Y), ties counting one half (Agarwal et al. 2021, Sec. 4.3).
+
+    ``paired=False`` (Mann-Whitney form): over all n·m pairs (x_i, y_j),
+    ``mean(1[x_i < y_j] + 0.5·1[x_i == y_j])`` for ``lower_is_better`` — the Mann-Whitney U of
+    ``y`` against ``x`` divided by n·m (``scipy.stats.mannwhitneyu(y, x).statistic / (n·m)``).
+    ``paired=True``: the share of trials i where x_i beats y_i (ties one half); needs equal
+    lengths. With ``lower_is_better=False`` "beats" means larger."""
+    x = np.asarray(x, dtype=np.float64).ravel()
+    y = np.asarray(y, dtype=np.float64).ravel()
+    if x.size == 0 or y.size == 0:
+        raise ValueError("probability_of_improvement: x and y must not be empty")
+    if np.isnan(x).any() or np.isnan(y).any():
+        raise ValueError("probability_of_improvement: x or y contains NaN")
+    if not lower_is_better:
+        x, y = -x, -y
+    if paired:
+        if x.shape != y.shape:
+            raise ValueError(
+                f"paired probability of improvement needs equal lengths, got {x.size} and {y.size}"
+            )
+        return float(np.mean((x < y) + 0.5 * (x == y)))
+    diff = x[:, None] - y[None, :]
+    return float(np.mean((diff < 0) + 0.5 * (diff == 0)))
+
+
+def probability_of_improvement_ci(
+    x: np.ndarray,
+    y: np.ndarray,
+    paired: bool = False,
+    lower_is_better: bool = True,
+    confidence: float = 0.95,
+    n_resamples: int = 2000,
+    seed: int = _SEED,
+) -> tuple[float, float, float]:
+    """``(P, low, high)``: :func:`probability_of_improvement` and its percentile bootstrap CI.
+
+    Paired: the trials are resampled in pairs. Unpaired: ``x`` and ``y`` are resampled
+    independently (Agarwal et al.'s bootstrap of the Mann-Whitney form)."""
+    x = np.asarray(x, dtype=np.float64).ravel()
+    y = np.asarray(y, dtype=np.float64).ravel()
+    p = probability_of_improvement(x, y, paired, lower_is_better)
+    if min(x.size, y.size) < 2:
+        return p, float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    alpha = (1.0 - confidence) / 2.0
+    ix = rng.integers(0, x.size, size=(n_resamples, x.size))
+    iy = ix if paired else rng.integers(0, y.size, size=(n_resamples, y.size))
+    sx, sy = x[ix], y[iy]
+    if not lower_is_better:
+        sx, sy = -sx, -sy
+    if paired:
+        reps = np.mean((sx < sy) + 0.5 * (sx == sy), axis=1)
+    else:
+        d = sx[:, :, None] - sy[:, None, :]
+        reps = np.mean((d < 0) + 0.5 * (d == 0), axis=(1, 2))
+    low, high = np.quantile(reps, [alpha, 1.0 - alpha])
+    return p, float(low), float(high)
+
+
+def run_score_distribution(
+    scores: np.ndarray, thresholds: np.ndarray, lower_is_better: bool = True
+) -> np.ndarray:
+    """The single-task performance profile: for each threshold tau, the share of runs whose
+    score is at least as good as tau (``score <= tau`` when lower is better, else
+    ``score >= tau``; Agarwal et al. 2021, Sec. 4.2, the run-score distribution).
+
+    ``scores`` has shape ``[run, ...]`` (flattened); returns ``[threshold]``."""
+    s = np.asarray(scores, dtype=np.float64).ravel()
+    t = np.asarray(thresholds, dtype=np.float64)
+    if s.size == 0:
+        raise ValueError("run_score_distribution: scores is empty")
+    if lower_is_better:
+        return (s[:, None] <= t[None, :]).mean(axis=0)
+    return (s[:, None] >= t[None, :]).mean(axis=0)
+
+
+def performance_profile(
+    scores: np.ndarray,
+    thresholds: np.ndarray,
+    lower_is_better: bool = True,
+    confidence: float = 0.95,
+    n_resamples: int = 2000,
+    seed: int = _SEED,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`run_score_distribution` with a percentile bootstrap band:
+    ``(profile, low, high)``, each ``[threshold]``.
+
+    ``scores`` has shape ``[unit]`` or ``[unit, run]`` (e.g. ``[trial, experiment]``): the units
+    (axis 0) are resampled with replacement and every run of a drawn unit comes along, so runs
+    that share a trial's room are not treated as independent."""
+    s = np.asarray(scores, dtype=np.float64)
+    s = s.reshape(s.shape[0], -1)
+    t = np.asarray(thresholds, dtype=np.float64)
+    profile = run_score_distribution(s, t, lower_is_better)
+    rng = np.random.default_rng(seed)
+    alpha = (1.0 - confidence) / 2.0
+    # Per unit, the share of its runs at least as good as each threshold; a replicate's
+    # profile is the mean over its drawn units (all units have the same number of runs).
+    per_unit = np.stack([run_score_distribution(u, t, lower_is_better) for u in s])
+    counts = rng.multinomial(s.shape[0], np.full(s.shape[0], 1.0 / s.shape[0]), n_resamples)
+    reps = counts @ per_unit / s.shape[0]
+    low, high = np.quantile(reps, [alpha, 1.0 - alpha], axis=0)
+    return profile, low, high
+
+
+def iqm_curve(
+    curves: np.ndarray,
+    confidence: float = 0.95,
+    n_resamples: int = 1000,
+    seed: int = _SEED,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """IQM learning curve with a percentile bootstrap band (Agarwal et al. 2021, Fig. 9 style).
+
+    ``curves`` has shape ``[run, episode]`` (the book passes trials' curves); returns
+    ``(iqm[episode], low[episode], high[episode])``. The runs are resampled once per replicate
+    and the same resample is used for every episode (as :func:`bootstrap_band`)."""
+    c = np.asarray(curves, dtype=np.float64)
+    if c.ndim != 2:
+        raise ValueError(f"curves must have shape [run, episode], got {c.shape}")
+    if np.isnan(c).any():
+        raise ValueError("iqm_curve: curves contain NaN")
+    centre = sps.trim_mean(c, IQM_TRIM, axis=0)
+    rng = np.random.default_rng(seed)
+    alpha = (1.0 - confidence) / 2.0
+    idx = rng.integers(0, c.shape[0], size=(n_resamples, c.shape[0]))
+    reps = np.empty((n_resamples, c.shape[1]))
+    for r in range(n_resamples):  # one resample at a time keeps memory at [run, episode]
+        reps[r] = sps.trim_mean(c[idx[r]], IQM_TRIM, axis=0)
+    low, high = np.quantile(reps, [alpha, 1.0 - alpha], axis=0)
+    return centre, low, high
+
+
+def holm(pvalues) -> np.ndarray:
+    """Holm-Bonferroni adjusted p-values (step-down; Holm 1979), in the input order.
+
+    With p_(1) <= ... <= p_(m) sorted, the adjusted value of p_(k) is
+    ``min(1, max_{j <= k} (m - j + 1) p_(j))``; rejecting where the adjusted p < alpha controls
+    the family-wise error rate at alpha for any dependence between the tests. NaN p-values
+    (undefined tests) stay NaN and do not count in m."""
+    p = np.asarray(pvalues, dtype=np.float64)
+    out = np.full(p.shape, np.nan)
+    flat = p.ravel()
+    ok = np.flatnonzero(np.isfinite(flat))
+    if ok.size == 0:
+        return out
+    if ((flat[ok] < 0) | (flat[ok] > 1)).any():
+        raise ValueError("holm: p-values must lie in [0, 1]")
+    m = ok.size
+    order = ok[np.argsort(flat[ok], kind="stable")]
+    scaled = (m - np.arange(m)) * flat[order]
+    adjusted = np.minimum(1.0, np.maximum.accumulate(scaled))
+    res = out.ravel()
+    res[order] = adjusted
+    return res.reshape(p.shape)
+
+
+def robust_table(results: Results, seed: int = _SEED) -> pd.DataFrame:
+    """Per method (index): the IQM over trials of the trial's mean steps with its 95% bootstrap
+    CI (``iqm``, ``iqm_low``, ``iqm_high``) beside the mean (``mean``), and the same for the
+    steps relative to the trial's shortest path (``iqm_ratio`` ...)."""
+    values = trial_statistic(results, "all")
+    ratio = values / np.asarray(results.shortest_path, dtype=np.float64)[None, :]
+    rows = {}
+    for i, m in enumerate(results.methods):
+        centre, low, high = iqm_ci(values[i], seed=seed)
+        r_centre, r_low, r_high = iqm_ci(ratio[i], seed=seed)
+        rows[m] = {
+            "label": METHOD_LABELS.get(m, m),
+            "mean": float(values[i].mean()),
+            "iqm": centre,
+            "iqm_low": low,
+            "iqm_high": high,
+            "iqm_ratio": r_centre,
+            "iqm_ratio_low": r_low,
+            "iqm_ratio_high": r_high,
+        }
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.name = "method"
+    return frame
+
+
+def improvement_table(results: Results, seed: int = _SEED) -> pd.DataFrame:
+    """For every pair (a, b) of methods (METHODS order, both directions of the claim "b beats
+    a" read as ``P(b < a)``): the paired share of trials where b needs fewer mean steps than a
+    and the Mann-Whitney form, each with a 95% bootstrap CI, and the paired t-test p-value
+    beside them (Holm-adjusted over the pairs in ``p_holm``)."""
+    values = trial_statistic(results, "all")
+    rows = []
+    for a, b in _pairs(results.methods):
+        x, y = values[results.index(b)], values[results.index(a)]
+        pp, pl, ph = probability_of_improvement_ci(x, y, paired=True, seed=seed)
+        up, ul, uh = probability_of_improvement_ci(x, y, paired=False, seed=seed)
+        rows.append(
+            {"better": b, "than": a, "paired": pp, "paired_low": pl, "paired_high": ph,
+             "mann_whitney": up, "mw_low": ul, "mw_high": uh, "p": paired_t(x, y)[1]}
+        )  # fmt: skip
+    frame = pd.DataFrame(rows)
+    frame["p_holm"] = holm(frame["p"].to_numpy())
     return frame
