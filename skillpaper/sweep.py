@@ -225,10 +225,12 @@ class SweepResult:
         the reference and the two-sided p of the paired t-test
         (:func:`skillpaper.stats.paired_t`, as in :meth:`ordering`).
         Returns a DataFrame with one row per variant: variant, label, fields..., mean,
-        diff, p."""
+        diff, p, and p_holm: the p-values Holm-adjusted over the variants other than the
+        reference (:func:`skillpaper.stats.holm`; NaN for the reference), so that a grid of
+        comparisons is not read as that many separate findings."""
         import pandas as pd
 
-        from .stats import paired_t
+        from .stats import holm, paired_t
 
         ref = self._trial_values(reference, method, statistic)
         rows = []
@@ -238,7 +240,11 @@ class SweepResult:
             row.update({f: getattr(self.results[i].config, f) for f in self.fields})
             row.update(mean=float(x.mean()), diff=float((x - ref).mean()), p=paired_t(x, ref)[1])
             rows.append(row)
-        return pd.DataFrame(rows)
+        frame = pd.DataFrame(rows)
+        others = frame["variant"] != reference
+        frame["p_holm"] = np.nan
+        frame.loc[others, "p_holm"] = holm(frame.loc[others, "p"].to_numpy())
+        return frame
 
     def _trial_values(self, variant: int, method: str, statistic: str) -> np.ndarray:
         f = self.frame
@@ -261,10 +267,12 @@ class SweepResult:
         :func:`skillpaper.stats.paired_tests`) on the per-trial ``statistic``. Returns a
         DataFrame with one row per variant: the mean of each method, the p-value of every
         pair (``p_<a>_<b>``), ``ordered`` (the means are in ``order``) and ``holds``
-        (ordered and every p < ``alpha``)."""
+        (ordered and every p < ``alpha``); ``p_holm_<a>_<b>`` and ``holds_holm`` are the same
+        with every p-value Holm-adjusted over the whole table (every pair of every variant,
+        :func:`skillpaper.stats.holm`)."""
         import pandas as pd
 
-        from .stats import paired_t
+        from .stats import holm, paired_t
 
         pairs = list(itertools.combinations(order, 2))
         rows = []
@@ -285,7 +293,14 @@ class SweepResult:
             row["ordered"] = all(row[a] < row[b] for a, b in itertools.pairwise(order))
             row["holds"] = bool(row["ordered"] and all(p < alpha for p in ps))
             rows.append(row)
-        return pd.DataFrame(rows)
+        frame = pd.DataFrame(rows)
+        pcols = [f"p_{a}_{b}" for a, b in pairs]
+        adjusted = holm(frame[pcols].to_numpy(dtype=np.float64))
+        holm_cols = [f"p_holm_{a}_{b}" for a, b in pairs]
+        for k, col in enumerate(holm_cols):
+            frame[col] = adjusted[:, k]
+        frame["holds_holm"] = frame["ordered"] & (frame[holm_cols] < alpha).all(axis=1)
+        return frame
 
 
 def _trial_frame(res: Results, variant: int, label: str, values: dict):

@@ -206,3 +206,19 @@ def test_visited_fraction_grows_and_is_a_fraction():
         assert (
             np.diff(g.sort_values("episodes")[["cells", "pairs"]].to_numpy(), axis=0) >= 0
         ).all()
+
+
+def test_holm_columns_of_ordering_and_versus(tmp_path):
+    from skillpaper.stats import holm
+
+    res = sweep(grid={"beta": [0.5, 2.0, 0.0]}, directory=tmp_path, **SMALL)
+    table = res.ordering()
+    pcols = ["p_proposed_options", "p_proposed_q_learning", "p_options_q_learning"]
+    adjusted = holm(table[pcols].to_numpy())  # one family: every pair of every variant
+    np.testing.assert_allclose(table[[f"p_holm_{c[2:]}" for c in pcols]].to_numpy(), adjusted)
+    assert (table[[f"p_holm_{c[2:]}" for c in pcols]].to_numpy() >= table[pcols].to_numpy()).all()
+    expect = table["ordered"] & (table[[f"p_holm_{c[2:]}" for c in pcols]] < 0.001).all(axis=1)
+    assert table["holds_holm"].tolist() == expect.tolist()
+    vs = res.versus(reference=0)
+    assert np.isnan(vs.loc[0, "p_holm"])
+    np.testing.assert_allclose(vs.loc[1:, "p_holm"], holm(vs.loc[1:, "p"].to_numpy()))
