@@ -28,7 +28,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "feature_split": ("floor", "ceil"),
     "skill_execution": ("fixed_length", "until_deviation"),
     "cut_short_intrinsic": ("partial", "zero"),
-    "skill_acceptance": ("no_revisit", "shortest"),
+    "skill_acceptance": ("optimal", "no_revisit", "shortest"),
     "option_termination": ("area_or_goal", "area_exit"),
     "skill_source": ("acquired", "random", "other_goal"),
 }
@@ -96,9 +96,11 @@ class PaperConfig:
     skill_episodes: int = 300
     """Q-learning budget per acquisition room before a fresh room is drawn. SPEC §4
     [choice]."""
-    skill_acceptance: str = "no_revisit"
-    """When acquisition stops: the greedy rollout reaches the goal without revisiting a
-    cell (``"no_revisit"``) or along a shortest path (``"shortest"``). SPEC §4 [choice]."""
+    skill_acceptance: str = "optimal"
+    """When acquisition stops: the greedy policy is optimal in every free cell that can reach
+    the goal, checked against the room's BFS distances (``"optimal"``, Sec. IV-A: "optimal
+    policy"); or earlier, at the first greedy rollout that reaches the goal without revisiting
+    a cell (``"no_revisit"``) or along a shortest path (``"shortest"``). SPEC §4 [choice]."""
     skill_source: str = "acquired"
     """Where skills come from: ``"acquired"`` (Sec. IV-A), ``"random"`` (random action
     sequences of the acquired lengths, M_Lambda kept) or ``"other_goal"`` (acquired for the

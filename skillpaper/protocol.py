@@ -119,7 +119,8 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
             options = build_options(room, [], config.skill_room_size, config.option_termination)
         return Trial(trial, room, options=options)
     acq = stream(seed, trial, _ACQUISITION)
-    base = tuple(acquire_skill(acq, config) for _ in range(config.n_skills))
+    shared = config.options_share_rooms  # then the skills' policies are the options' too
+    base = tuple(acquire_skill(acq, config, for_options=shared) for _ in range(config.n_skills))
     if config.options_share_rooms:
         sources = base
     else:
@@ -132,7 +133,7 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
         skills = tuple(random_skill(variant, sk) for sk in base)
     else:  # "other_goal": acquired for the goal (size, 1) of the acquisition room
         goal = (config.skill_room_size, 1)
-        skills = tuple(acquire_skill(variant, config, goal=goal) for _ in base)
+        skills = tuple(acquire_skill(variant, config, goal=goal, for_options=False) for _ in base)
     options = build_options(
         room, [sk.policy for sk in sources], config.skill_room_size, config.option_termination
     )

@@ -7,9 +7,16 @@ rooms give the five skills of a trial. The greedy policy of each room is kept as
 options baseline uses the same policies (SPEC §5 [choice]).
 
 SPEC §4 [choice]: Q-learning (same alpha, gamma, rewards and temperature schedule as the test
-task) runs until its greedy rollout reaches the goal without revisiting a cell
-(``skill_acceptance="no_revisit"``) or along a shortest path (``"shortest"``), checked after
-every episode, within ``skill_episodes`` episodes; otherwise a fresh room is drawn.
+task) runs until its greedy policy is optimal (``skill_acceptance="optimal"``, the default: the
+paper's "execution of optimal policy for sub-task" and "five optimal policies are learned").
+Optimality is checked after every episode against an exact solution of the known acquisition
+room, its BFS distances to the goal (used only as the check, never by the learner): in every
+free cell from which the goal is reachable, the greedy action (ties broken as the policy
+breaks them) must move to a cell one move closer to the goal. That makes the option policy
+optimal everywhere and the skill's rollout from (1, 1) a shortest path. The alternatives stop
+earlier: at the first greedy rollout that reaches the goal without revisiting a cell
+(``"no_revisit"``) or along a shortest path (``"shortest"``, optimal along the executed path
+only). Within ``skill_episodes`` episodes; otherwise a fresh room is drawn.
 """
 
 from __future__ import annotations
@@ -20,12 +27,19 @@ import numpy as np
 from numba import njit
 
 from .config import PaperConfig
-from .environment import Room, _odometer, generate_room, metric_code, reward_params
+from .environment import Room, _move, _odometer, generate_room, metric_code, reward_params
 from .invariant_feature import half_split, invariant_feature
 from .q_learning import _greedy_policy, _greedy_rollout, _q_learning_episode
 from .softmax import _temperature
 
-__all__ = ["Skill", "acquire_skill", "feature_sequence", "MAX_ROOM_DRAWS"]
+__all__ = [
+    "Skill",
+    "acquire_skill",
+    "feature_sequence",
+    "policy_is_optimal",
+    "optimal_action_share",
+    "MAX_ROOM_DRAWS",
+]
 
 #: Fresh acquisition rooms tried before acquisition gives up with an error.
 MAX_ROOM_DRAWS = 100
@@ -42,6 +56,8 @@ class Skill:
         policy: ``int64[room.width ** 2]``, the greedy policy learned in ``room`` (ties broken
             at random once; random actions on obstacle cells).
         episodes: Q-learning episodes the acquisition took in ``room``.
+        rooms: acquisition rooms drawn for this skill (``room`` is the last; each earlier one
+            used up the ``skill_episodes`` budget without an accepted policy).
     """
 
     actions: np.ndarray
@@ -49,6 +65,7 @@ class Skill:
     room: Room
     policy: np.ndarray
     episodes: int
+    rooms: int = 1
 
     @property
     def length(self) -> int:
@@ -83,6 +100,45 @@ def skill_feature(room: Room, actions, config: PaperConfig) -> float:
     )
 
 
+#: Kernel codes of ``skill_acceptance``.
+ACCEPTANCE_CODES = {"no_revisit": 0, "shortest": 1, "optimal": 2}
+
+
+@njit(cache=True, nogil=True)
+def _policy_is_optimal(policy, blocked, width, dist):
+    """True if ``policy`` moves one step closer to the goal in every free cell that can reach
+    it (``dist`` = BFS distances to the goal, -1 where unreachable, 0 at the goal)."""
+    for s in range(blocked.size):
+        if blocked[s] or dist[s] <= 0:
+            continue
+        s2, collided = _move(blocked, s, policy[s], width)
+        if collided or dist[s2] != dist[s] - 1:
+            return False
+    return True
+
+
+def policy_is_optimal(policy: np.ndarray, room: Room) -> bool:
+    """Is ``policy`` optimal in every free cell of ``room`` that can reach the goal?"""
+    dist = room.distances_to_goal()
+    return bool(
+        _policy_is_optimal(np.asarray(policy, dtype=np.int64), room.blocked, room.width, dist)
+    )
+
+
+def optimal_action_share(policy: np.ndarray, room: Room) -> float:
+    """Share of the free cells that can reach the goal (goal excluded) in which ``policy``'s
+    action moves one step closer to it (1.0 for an optimal policy)."""
+    dist = room.distances_to_goal()
+    good = total = 0
+    for s in range(room.blocked.size):
+        if room.blocked[s] or dist[s] <= 0:
+            continue
+        s2, collided = room.step(s, int(policy[s]))
+        total += 1
+        good += (not collided) and dist[s2] == dist[s] - 1
+    return good / total if total else 1.0
+
+
 @njit(cache=True, nogil=True)
 def _acquire_in_room(
     blocked,
@@ -97,13 +153,16 @@ def _acquire_in_room(
     tau_decay,
     tau_origin,
     budget,
-    target_len,
+    mode,
+    dist,
     rng,
     actions,
 ):
-    """Q-learning in one acquisition room until the greedy rollout is accepted.
+    """Q-learning in one acquisition room until the greedy policy is accepted.
 
-    ``target_len`` > 0 demands a rollout of exactly that many moves (a shortest path).
+    ``mode`` (:data:`ACCEPTANCE_CODES`): 0 a rollout to the goal without revisits, 1 such a
+    rollout of ``dist[start]`` moves (a shortest path), 2 a policy optimal in every free cell
+    that can reach the goal (checked against the BFS distances ``dist``).
     Returns (episodes used, rollout length, accepted, greedy policy)."""
     Q = np.zeros((blocked.size, 4))
     buf = np.empty(4)
@@ -116,33 +175,47 @@ def _acquire_in_room(
             visits,
         )  # fmt: skip
         policy = _greedy_policy(Q, blocked, rng)
+        if mode == 2 and not _policy_is_optimal(policy, blocked, width, dist):
+            continue
         n, ok = _greedy_rollout(policy, blocked, width, start, goal, blocked.size, actions)
-        if ok and (target_len <= 0 or n == target_len):
+        if ok and (mode == 0 or n == dist[start]):
             return e + 1, n, True, policy
     return budget, 0, False, policy
 
 
 def acquire_skill(
-    rng: np.random.Generator, config: PaperConfig, goal: tuple[int, int] | None = None
+    rng: np.random.Generator,
+    config: PaperConfig,
+    goal: tuple[int, int] | None = None,
+    for_options: bool = True,
 ) -> Skill:
     """Acquire one skill in a fresh acquisition room (Sec. IV-A, SPEC §4).
 
     ``goal`` defaults to (skill_room_size, skill_room_size); every random draw (rooms,
-    softmax, tie-breaking) comes from ``rng``."""
+    softmax, tie-breaking) comes from ``rng``. With ``skill_acceptance="optimal"``, a policy
+    that an option will use (``for_options``) must be optimal in every cell that can reach
+    the goal; one that only yields a skill, along the executed path (a shortest rollout,
+    checked as ``"shortest"`` does)."""
     rewards = reward_params(
         config.step_reward, config.collision_reward, config.goal_reward, config.reward_rule
     )
+    mode = ACCEPTANCE_CODES[config.skill_acceptance]
+    if mode == ACCEPTANCE_CODES["optimal"] and not for_options:
+        mode = ACCEPTANCE_CODES["shortest"]  # optimal along the executed path
+    draws = 0
     for _ in range(MAX_ROOM_DRAWS):
         room = generate_room(
             rng, config.skill_room_size, config.skill_room_obstacles, config.sensor_range, goal
         )
-        target = room.shortest_path_length() if config.skill_acceptance == "shortest" else 0
+        dist = room.distances_to_goal()
         actions = np.zeros(room.blocked.size, dtype=np.int64)
         episodes, n, ok, policy = _acquire_in_room(
             room.blocked, room.width, room.start_state, room.goal_state, rewards,
             config.max_steps, config.alpha, config.gamma, config.tau0, config.tau_decay,
-            config.tau_episode_origin, config.skill_episodes, target, rng, actions,
+            config.tau_episode_origin, config.skill_episodes,
+            mode, dist, rng, actions,
         )  # fmt: skip
+        draws += 1
         if ok:
             acts = actions[:n].copy()
             return Skill(
@@ -151,6 +224,7 @@ def acquire_skill(
                 room=room,
                 policy=policy,
                 episodes=int(episodes),
+                rooms=draws,
             )
     raise RuntimeError(
         f"no acquisition room was solved within skill_episodes={config.skill_episodes} "

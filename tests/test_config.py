@@ -24,7 +24,7 @@ def test_defaults_are_the_papers_values():
     assert c.n_obstacles == 30 and c.skill_room_size == 5
     assert c.reward_rule == "additive" and c.singular_handling == "pinv"
     assert c.odometer_origin == "episode_start" and c.odometer_metric == "euclidean"
-    assert c.skill_acceptance == "no_revisit" and c.option_termination == "area_or_goal"
+    assert c.skill_acceptance == "optimal" and c.option_termination == "area_or_goal"
     assert c.tau_episode_origin == 0
 
 
