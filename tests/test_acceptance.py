@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from skillpaper import PaperConfig, prepare_trial
-from skillpaper.environment import DOWN, LEFT, RIGHT, UP
-from skillpaper.skills import optimal_action_share, policy_is_optimal
+from skillpaper.engine.environment import DOWN, LEFT, RIGHT, UP
+from skillpaper.engine.skills import optimal_action_share, policy_is_optimal
 
 
 def _hand_optimal_policy(room):
