@@ -27,9 +27,17 @@ import numpy as np
 from numba import njit
 
 from ..config import PaperConfig
-from .environment import Room, _move, _odometer, generate_room, metric_code, reward_params
+from .environment import Room, _move, _odometer, generate_room
 from .invariant_feature import half_split, invariant_feature
 from .q_learning import _greedy_policy, _greedy_rollout, _q_learning_episode
+from .records import (
+    ACCEPT_NO_REVISIT,
+    ACCEPT_OPTIMAL,
+    ACCEPT_SHORTEST,
+    Grid,
+    Schedule,
+    kernel_code,
+)
 from .softmax import _temperature
 
 __all__ = [
@@ -78,7 +86,7 @@ def feature_sequence(room: Room, states, metric: str = "euclidean", origin=None)
 
     ``origin`` is the odometer's origin state (default: the room's start)."""
     origin = room.start_state if origin is None else int(origin)
-    code = metric_code(metric)
+    code = kernel_code("odometer_metric", metric)
     return np.array(
         [[_odometer(int(s), origin, room.width, code), room.range_sum[int(s)]] for s in states],
         dtype=np.float64,
@@ -98,10 +106,6 @@ def skill_feature(room: Room, actions, config: PaperConfig) -> float:
         ridge_eps=config.ridge_eps,
         rcond=config.pinv_rcond,
     )
-
-
-#: Kernel codes of ``skill_acceptance``.
-ACCEPTANCE_CODES = {"no_revisit": 0, "shortest": 1, "optimal": 2}
 
 
 @njit(cache=True, nogil=True)
@@ -140,47 +144,33 @@ def optimal_action_share(policy: np.ndarray, room: Room) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _acquire_in_room(
-    blocked,
-    width,
-    start,
-    goal,
-    rewards,
-    max_steps,
-    alpha,
-    gamma,
-    tau0,
-    tau_decay,
-    tau_origin,
-    budget,
-    mode,
-    dist,
-    rng,
-    actions,
-):
-    """Q-learning in one acquisition room until the greedy policy is accepted.
+def _acquire_in_room(grid, schedule, mode, dist, rng, actions):
+    """Q-learning in one acquisition room (``grid``) for at most ``schedule.episodes``
+    episodes, until the greedy policy is accepted.
 
-    ``mode`` (:data:`ACCEPTANCE_CODES`): 0 a rollout to the goal without revisits, 1 such a
-    rollout of ``dist[start]`` moves (a shortest path), 2 a policy optimal in every free cell
-    that can reach the goal (checked against the BFS distances ``dist``).
-    Returns (episodes used, rollout length, accepted, greedy policy)."""
+    ``mode`` (code of ``skill_acceptance``, :data:`~skillpaper.engine.records.KERNEL_CODES`):
+    a greedy rollout to the goal without revisits (``ACCEPT_NO_REVISIT``); such a rollout of
+    ``dist[start]`` moves, a shortest path (``ACCEPT_SHORTEST``); a policy optimal in every free
+    cell that can reach the goal, checked against the BFS distances ``dist``
+    (``ACCEPT_OPTIMAL``). Returns (episodes used, rollout length, accepted, greedy policy); the
+    rollout's actions are written into ``actions``."""
+    blocked = grid.blocked
     Q = np.zeros((blocked.size, 4))
     buf = np.empty(4)
     visits = np.zeros((blocked.size, 4), dtype=np.int64)
     policy = np.zeros(blocked.size, dtype=np.int64)
-    for e in range(budget):
-        tau = _temperature(e, tau0, tau_decay, tau_origin)
-        _q_learning_episode(
-            Q, blocked, width, start, goal, rewards, max_steps, alpha, gamma, tau, rng, buf,
-            visits,
-        )  # fmt: skip
+    for e in range(schedule.episodes):
+        tau = _temperature(e, schedule)
+        _q_learning_episode(Q, grid, schedule, tau, rng, buf, visits)
         policy = _greedy_policy(Q, blocked, rng)
-        if mode == 2 and not _policy_is_optimal(policy, blocked, width, dist):
+        if mode == ACCEPT_OPTIMAL and not _policy_is_optimal(policy, blocked, grid.width, dist):
             continue
-        n, ok = _greedy_rollout(policy, blocked, width, start, goal, blocked.size, actions)
-        if ok and (mode == 0 or n == dist[start]):
+        n, ok = _greedy_rollout(
+            policy, blocked, grid.width, grid.start, grid.goal, blocked.size, actions
+        )
+        if ok and (mode == ACCEPT_NO_REVISIT or n == dist[grid.start]):
             return e + 1, n, True, policy
-    return budget, 0, False, policy
+    return schedule.episodes, 0, False, policy
 
 
 def acquire_skill(
@@ -196,12 +186,10 @@ def acquire_skill(
     that an option will use (``for_options``) must be optimal in every cell that can reach
     the goal; one that only yields a skill, along the executed path (a shortest rollout,
     checked as ``"shortest"`` does)."""
-    rewards = reward_params(
-        config.step_reward, config.collision_reward, config.goal_reward, config.reward_rule
-    )
-    mode = ACCEPTANCE_CODES[config.skill_acceptance]
-    if mode == ACCEPTANCE_CODES["optimal"] and not for_options:
-        mode = ACCEPTANCE_CODES["shortest"]  # optimal along the executed path
+    schedule = Schedule.from_config(config, episodes=config.skill_episodes)
+    mode = kernel_code("skill_acceptance", config.skill_acceptance)
+    if mode == ACCEPT_OPTIMAL and not for_options:
+        mode = ACCEPT_SHORTEST  # optimal along the executed path
     draws = 0
     for _ in range(MAX_ROOM_DRAWS):
         room = generate_room(
@@ -210,11 +198,8 @@ def acquire_skill(
         dist = room.distances_to_goal()
         actions = np.zeros(room.blocked.size, dtype=np.int64)
         episodes, n, ok, policy = _acquire_in_room(
-            room.blocked, room.width, room.start_state, room.goal_state, rewards,
-            config.max_steps, config.alpha, config.gamma, config.tau0, config.tau_decay,
-            config.tau_episode_origin, config.skill_episodes,
-            mode, dist, rng, actions,
-        )  # fmt: skip
+            Grid.from_room(room, config), schedule, mode, dist, rng, actions
+        )
         draws += 1
         if ok:
             acts = actions[:n].copy()
