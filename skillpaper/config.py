@@ -31,6 +31,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "skill_acceptance": ("optimal", "no_revisit", "shortest"),
     "option_termination": ("area_or_goal", "area_exit"),
     "skill_source": ("acquired", "random", "other_goal"),
+    "goal_placement": ("fixed", "random"),
 }
 
 
@@ -60,6 +61,21 @@ class PaperConfig:
     collision adds ``collision_reward``, entering the goal adds ``goal_reward``;
     ``"exclusive"``: a step earns exactly one of them (goal, else collision, else step).
     SPEC §1 [choice]."""
+
+    start_x: int = 1
+    """x of the test room's initial cell, in 1..room_size. Sec. IV-A [paper]: (1,1). Beyond
+    the paper (SPEC §10) it can move; skills are still acquired from (1,1) to (5,5)."""
+    start_y: int = 1
+    """y of the test room's initial cell, in 1..room_size. Sec. IV-A [paper]: (1,1)."""
+    goal_x: int = 0
+    """x of the destination s_d, in 1..room_size; 0 means room_size (Sec. IV-A [paper]:
+    (15,15) in the 15 x 15 room). SPEC §10."""
+    goal_y: int = 0
+    """y of the destination s_d, in 1..room_size; 0 means room_size. SPEC §10."""
+    goal_placement: str = "fixed"
+    """``"fixed"``: the destination is (goal_x, goal_y); ``"random"``: each trial draws it
+    uniformly from the free cells that the start can reach (other than the start), after its
+    obstacles. Beyond the paper (goal-placement study), SPEC §10."""
 
     # --- 2. Sensors and feature vector ------------------------------------------------
     sensor_range: int = 2
@@ -205,6 +221,37 @@ class PaperConfig:
             raise ValueError(f"tau_episode_origin={self.tau_episode_origin!r} must be 0 or 1")
         _positive_int("episodes", self.episodes, minimum=1)
         _positive_int("max_steps", self.max_steps, minimum=1)
+        self._check_start_goal()
+
+    def _check_start_goal(self) -> None:
+        n = self.room_size
+        for name in ("start_x", "start_y"):
+            if not 1 <= getattr(self, name) <= n:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be in [1, {n}] (room_size)")
+        for name in ("goal_x", "goal_y"):
+            if not 0 <= getattr(self, name) <= n:
+                raise ValueError(
+                    f"{name}={getattr(self, name)!r} must be in [1, {n}] (room_size), or 0 for "
+                    f"room_size"
+                )
+        if self.goal_placement == "fixed" and self.start == self.goal:
+            raise ValueError(f"the start {self.start} and the goal {self.goal} must differ")
+        if self.goal_placement == "random" and (self.goal_x, self.goal_y) != (0, 0):
+            raise ValueError(
+                f"goal_placement='random' draws the goal; goal_x={self.goal_x} and "
+                f"goal_y={self.goal_y} must be left at 0"
+            )
+
+    @property
+    def start(self) -> tuple[int, int]:
+        """The test room's initial cell (x, y)."""
+        return (int(self.start_x), int(self.start_y))
+
+    @property
+    def goal(self) -> tuple[int, int]:
+        """The destination (x, y) under ``goal_placement="fixed"`` (0 read as room_size)."""
+        n = self.room_size
+        return (int(self.goal_x) or n, int(self.goal_y) or n)
 
     # ------------------------------------------------------------------------------
     def replace(self, **changes) -> PaperConfig:

@@ -303,17 +303,47 @@ def generate_room(
     n_obstacles: int,
     sensor_range: int = 2,
     goal: tuple[int, int] | None = None,
+    start: tuple[int, int] = (1, 1),
+    random_goal: bool = False,
 ) -> Room:
     """A room with ``n_obstacles`` obstacles drawn uniformly without replacement from the
-    cells not bounding the wall (x, y in 2..size-1), Sec. IV-A and SPEC §1."""
-    eligible = max(size - 2, 0) ** 2
+    cells not bounding the wall (x, y in 2..size-1), Sec. IV-A and SPEC §1.
+
+    Beyond the paper (SPEC §10): a ``start`` or ``goal`` inside that region is left out of the
+    cells obstacles may take (the paper's (1,1) and (size, size) lie on the free ring, so
+    they change no draw), and if the obstacles shut such a goal off from the start, the
+    obstacles are drawn again from ``rng``. With ``random_goal`` the goal is drawn from
+    ``rng`` after the obstacles, uniformly among the free cells the start can reach, the
+    start excepted."""
+    goal = (size, size) if goal is None else (int(goal[0]), int(goal[1]))
+    start = (int(start[0]), int(start[1]))
+    side = max(size - 2, 0)
+    inner = [
+        c for c in ({start} if random_goal else {start, goal}) if 2 <= min(c) and max(c) <= size - 1
+    ]
+    excluded = sorted((y - 2) * side + (x - 2) for x, y in inner)
+    eligible = side**2 - len(excluded)
     if not 0 <= n_obstacles <= eligible:
         raise ValueError(
             f"n_obstacles={n_obstacles} must be in [0, {eligible}] for a room of size {size}"
+            + (" with its start and goal off the obstacle cells" if excluded else "")
         )
-    idx = np.sort(rng.choice(eligible, size=n_obstacles, replace=False))
-    side = size - 2
-    obstacles = np.stack([2 + idx % side, 2 + idx // side], axis=1)
-    room = Room(size=size, obstacles=obstacles, sensor_range=sensor_range, goal=goal)
-    room.shortest_path_length()  # reachability assertion
-    return room
+    for _ in range(100):
+        idx = rng.choice(eligible, size=n_obstacles, replace=False)
+        for e in excluded:  # map the draw onto the cells other than start and goal
+            idx = idx + (idx >= e)
+        idx = np.sort(idx)
+        obstacles = np.stack([2 + idx % max(side, 1), 2 + idx // max(side, 1)], axis=1)
+        room = Room(size=size, obstacles=obstacles, sensor_range=sensor_range, start=start,
+                    goal=None if random_goal else goal)  # fmt: skip
+        if random_goal:
+            reach = _bfs_distances(room.blocked, room.width, room.start_state)
+            cells = np.flatnonzero(reach > 0)
+            g = room.cell(int(cells[rng.integers(0, cells.size)]))
+            return Room(size=size, obstacles=obstacles, sensor_range=sensor_range, start=start,
+                        goal=g)  # fmt: skip
+        if room.distances_to_goal()[room.start_state] >= 0:
+            return room
+        if not excluded:  # cannot happen under the obstacle rule; kept as an assertion
+            room.shortest_path_length()
+    raise RuntimeError(f"no obstacle layout in 100 draws leaves the goal {goal} reachable")

@@ -100,8 +100,9 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
     seed = _check_seed(seed)
     trial = _check_index("trial", trial)
     room = generate_room(
-        stream(seed, trial, _LAYOUT), config.room_size, config.n_obstacles, config.sensor_range
-    )
+        stream(seed, trial, _LAYOUT), config.room_size, config.n_obstacles, config.sensor_range,
+        goal=config.goal, start=config.start, random_goal=config.goal_placement == "random",
+    )  # fmt: skip
     if not with_skills or config.n_skills == 0:
         options = None
         if with_skills:
