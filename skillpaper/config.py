@@ -128,6 +128,10 @@ class PaperConfig:
     (``"area_or_goal"``), or only on leaving its area (``"area_exit"``). SPEC §5 [choice]."""
     options_share_rooms: bool = True
     """Options are built from the same acquisition rooms as the skills. SPEC §5 [choice]."""
+    option_interruption: bool = True
+    """Interruption of options (Sec. IV-A [paper]: "interruption ... applied"): a running
+    option stops when another choice is worth more. False runs every option to its
+    termination (an ablation beyond the paper, SPEC §10)."""
 
     # --- 6. Proposed method ----------------------------------------------------------
     beta: float = 0.5

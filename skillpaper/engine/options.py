@@ -166,7 +166,7 @@ def _options_experiment(grid, schedule, options, rng, log, control):
         while t < max_steps:
             n_av = _n_available(s, local_goal, n_pol, termination)
             # === interruption: stop o if another choice is now worth more === #
-            if current >= 0:
+            if current >= 0 and options.interruption:
                 if not best_known:
                     best = _max_available(Q, s, n_av)
                 if Q[s, current] < best:

@@ -27,6 +27,7 @@ import numpy as np
 from ..config import PaperConfig
 from ..results import DTYPES, METRICS, Results
 from .environment import Room, generate_room
+from .macro_actions import _macro_actions_experiment
 from .options import Options, _options_experiment, build_options
 from .proposed import _proposed_experiment
 from .q_learning import _q_learning_experiment
@@ -35,6 +36,7 @@ from .skills import Skill, acquire_skill, random_skill
 
 __all__ = [
     "METHODS",
+    "LEARNERS",
     "Trial",
     "prepare_trial",
     "run_experiment",
@@ -44,6 +46,10 @@ __all__ = [
 
 #: The three learners, in the order of every results array.
 METHODS = ("q_learning", "options", "proposed")
+
+#: Every learner :func:`run_experiment` runs: the paper's three and, beyond the paper, the
+#: skills as macro-actions (SMDP Q-learning, SPEC §10). Runs default to :data:`METHODS`.
+LEARNERS = (*METHODS, "macro_actions")
 
 # Purposes in the spawn key of a stream.
 _LAYOUT, _ACQUISITION, _OPTION_ACQUISITION, _SKILL_VARIANT, _LEARNING = range(5)
@@ -131,8 +137,8 @@ def prepare_trial(config: PaperConfig, seed: int, trial: int, with_skills: bool 
 
 
 def _check_method(method: str) -> None:
-    if method not in METHODS:
-        raise ValueError(f"method {method!r} is not one of the methods {METHODS}")
+    if method not in LEARNERS:
+        raise ValueError(f"method {method!r} is not one of the methods {LEARNERS}")
 
 
 def run_experiment(
@@ -148,7 +154,8 @@ def run_experiment(
     Returns per-episode arrays ``steps``, ``returns``, ``collisions``, ``intrinsic`` (mean
     r_int per skill execution; NaN where there is none or for other methods) and
     ``executions`` (skill executions for ``"proposed"``, steps inside options for
-    ``"options"``, 0 for ``"q_learning"``), ``visits`` (int64 ``[state, action]``: how often
+    ``"options"``, steps inside macro-actions for ``"macro_actions"``, 0 for
+    ``"q_learning"``), ``visits`` (int64 ``[state, action]``: how often
     each primitive action was taken in each state over the experiment), plus the learned
     ``Q`` (and ``Q_skill`` for ``"proposed"``).
 
@@ -173,8 +180,19 @@ def run_experiment(
         if trial.options is None:
             raise ValueError("this trial was prepared without options (with_skills=False)")
         out["Q"] = _options_experiment(
-            grid, schedule, trial.options.table, rng_action, log, control
+            grid,
+            schedule,
+            trial.options.table._replace(interruption=config.option_interruption),
+            rng_action,
+            log,
+            control,
         )
+    elif method == "macro_actions":
+        if trial.skills:
+            table = trial.skill_table
+        else:  # no skills: SMDP Q-learning over the primitives, i.e. Q-learning
+            table = SkillTable(np.zeros((0, 1), np.int64), np.zeros(0, np.int64), np.zeros(0))
+        out["Q"] = _macro_actions_experiment(grid, schedule, table, rng_action, log, control)
     else:
         if not trial.skills:
             raise ValueError("the proposed method needs skills: n_skills must be >= 1")
@@ -200,7 +218,7 @@ def check_run(config, methods, trials, experiments, seed, workers):
         raise ValueError(f"config must be a PaperConfig, got {type(config).__name__}")
     methods = tuple(methods)
     if not methods:
-        raise ValueError(f"methods must name at least one of {METHODS}")
+        raise ValueError(f"methods must name at least one of {LEARNERS}")
     for m in methods:
         _check_method(m)
     if len(set(methods)) != len(methods):

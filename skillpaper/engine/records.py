@@ -252,12 +252,15 @@ class OptionTable(NamedTuple):
         area: ``int64[n_states]``, area index of each interior state (-1 on walls).
         local_goal: ``uint8[n_states]``, 1 on each area's local goal.
         termination: code of ``option_termination``.
+        interruption: ``option_interruption`` (SPEC §5, §10): stop an option when another
+            choice is worth more; False runs every option to its termination.
     """
 
     action: np.ndarray
     area: np.ndarray
     local_goal: np.ndarray
     termination: int
+    interruption: bool = True
 
     @classmethod
     def from_options(cls, options) -> OptionTable:

@@ -1,0 +1,147 @@
+"""Skills as macro-actions: SMDP Q-learning over the four primitives and the trial's skills
+(beyond the paper; SPEC §10; McGovern & Sutton; Sutton, Precup & Singh 1999, Sec. 3).
+
+The fairest rival of the proposed method gets the same prior knowledge, the trial's skills'
+action sequences, but uses them the standard way: as open-loop macro-actions chosen beside
+the primitives. In every state the agent draws one of the 4 + K choices (4 primitives, K
+skills) by the same soft-max, from the action stream. A primitive a is one step, updated by
+eq. (4); a macro-action Lambda runs its T_Lambda actions a_Lambda(1..T_Lambda) open-loop
+(whatever happens) and, after k steps from s to s' with R = sum_{t=1..k} gamma^(t-1) r_t,
+is updated in the SMDP way:
+
+    Q(s, Lambda) <- Q(s, Lambda) + alpha [R + gamma^k max_c Q(s', c) - Q(s, Lambda)]
+
+where c runs over all 4 + K choices (primitives and macro-actions alike, as SMDP Q-learning
+over options does; the primitives' eq. (4) targets use the same max). At the destination the
+bootstrap is 0 (its values are never updated and stay 0); a macro-action cut short by the
+destination or the step limit is updated with its k so far. Only the chosen choice is updated
+(no intra-option learning), and there is no intrinsic reward. With no skills the choice is a
+soft-max over the four primitives from the same stream, so the learner is Q-learning bit for
+bit.
+
+Per episode the kernel logs steps, extrinsic return and collisions like the others, and in
+``executions`` the number of steps taken inside macro-actions (as the options learner logs
+the steps inside options); ``visits[s, a]`` counts every primitive action taken in s,
+whether chosen directly or inside a macro-action.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .environment import _move, _reward
+from .records import EPISODES_DONE, STOP
+from .softmax import _softmax_sample, _temperature
+
+__all__ = ["smdp_update"]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _max_row(Q, s, n):
+    """max_c Q(s, c) over the first ``n`` choices."""
+    m = Q[s, 0]
+    for c in range(1, n):
+        if Q[s, c] > m:
+            m = Q[s, c]
+    return m
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _smdp_update(Q, s, c, R, k, s2, at_goal, alpha, gamma, n):
+    """Q(s, c) <- Q(s, c) + alpha [R + gamma^k max_c' Q(s2, c') - Q(s, c)] (bootstrap 0 at the
+    destination). With k = 1 and R = r it is eq. (4) written as (1 - alpha) Q + alpha target;
+    both forms are used as written, and k = 1 takes the eq. (4) form so that a primitive's
+    update is Q-learning's to the bit."""
+    v = 0.0 if at_goal else _max_row(Q, s2, n)
+    if k == 1:
+        Q[s, c] = (1.0 - alpha) * Q[s, c] + alpha * (R + gamma * v)  # eq. (4)
+    else:
+        Q[s, c] = Q[s, c] + alpha * (R + gamma**k * v - Q[s, c])  # SMDP Q-learning
+
+
+@njit(cache=True, nogil=True)
+def _macro_episode(Q, grid, schedule, skills, tau, rng, buf, visits):
+    """One episode; returns (steps, extrinsic return, collisions, steps inside macros)."""
+    K = skills.lengths.size
+    n = 4 + K
+    s = grid.start
+    ret = 0.0
+    collisions = 0
+    inside = 0
+    t = 0
+    while t < schedule.max_steps:
+        c = _softmax_sample(Q, s, n, tau, rng.random(), buf)
+        if c < 4:
+            visits[s, c] += 1
+            s2, collided = _move(grid.blocked, s, c, grid.width)
+            at_goal = s2 == grid.goal
+            r = _reward(collided, at_goal, grid.rewards)
+            _smdp_update(Q, s, c, r, 1, s2, at_goal, schedule.alpha, schedule.gamma, n)
+            ret += r
+            collisions += collided
+            t += 1
+            s = s2
+            if at_goal:
+                break
+            continue
+        k_skill = c - 4
+        s0 = s
+        R = 0.0
+        disc = 1.0
+        k = 0
+        at_goal = False
+        while k < skills.lengths[k_skill] and t < schedule.max_steps:
+            a = skills.actions[k_skill, k]
+            visits[s, a] += 1
+            s2, collided = _move(grid.blocked, s, a, grid.width)
+            at_goal = s2 == grid.goal
+            r = _reward(collided, at_goal, grid.rewards)
+            R += disc * r
+            disc *= schedule.gamma
+            ret += r
+            collisions += collided
+            t += 1
+            k += 1
+            s = s2
+            if at_goal:
+                break
+        inside += k
+        if k == 1:
+            _smdp_update(Q, s0, c, R, 1, s, at_goal, schedule.alpha, schedule.gamma, n)
+        else:
+            v = 0.0 if at_goal else _max_row(Q, s, n)
+            Q[s0, c] = Q[s0, c] + schedule.alpha * (R + disc * v - Q[s0, c])  # SMDP Q-learning
+        if at_goal:
+            break
+    return t, ret, collisions, inside
+
+
+@njit(cache=True, nogil=True)
+def _macro_actions_experiment(grid, schedule, skills, rng, log, control):
+    """One experiment of SMDP Q-learning over primitives and macro-actions from Q = 0;
+    per-episode results into ``log`` (:class:`~skillpaper.engine.records.EpisodeLog`).
+    ``skills`` is the trial's :class:`~skillpaper.engine.records.SkillTable` (zero rows: plain
+    Q-learning). Returns Q, shape ``[n_states, 4 + n_skills]``."""
+    n = 4 + skills.lengths.size
+    Q = np.zeros((grid.blocked.size, n))
+    buf = np.empty(n)
+    for e in range(schedule.episodes):
+        if control[STOP] != 0:
+            break
+        tau = _temperature(e, schedule)
+        steps, ret, coll, inside = _macro_episode(
+            Q, grid, schedule, skills, tau, rng, buf, log.visits
+        )
+        log.steps[e] = steps
+        log.returns[e] = ret
+        log.collisions[e] = coll
+        log.executions[e] = inside
+        control[EPISODES_DONE] += 1
+    return Q
+
+
+def smdp_update(q: float, R: float, k: int, v_next: float, alpha: float, gamma: float) -> float:
+    """The SMDP update of one macro-action value, in plain Python (for tests and the book):
+    q + alpha (R + gamma^k v_next - q)."""
+    return q + alpha * (R + gamma**k * v_next - q)
