@@ -14,6 +14,7 @@ parts:
       - file: book/ablation_beta
       - file: book/ablation_intrinsic
       - file: book/sensitivity
+      - file: book/stress_tests
       - file: book/discussion
   - caption: Appendix
     chapters:
