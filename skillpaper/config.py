@@ -32,6 +32,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "option_termination": ("area_or_goal", "area_exit"),
     "skill_source": ("acquired", "random", "other_goal"),
     "goal_placement": ("fixed", "random"),
+    "feature_form": ("sqrt", "squared"),
 }
 
 
@@ -97,6 +98,11 @@ class PaperConfig:
     """Where "the half point of the skill" (Sec. IV-A) cuts the T+1 readings of an execution:
     Xi_a = the first floor(T/2) (``"floor"``) or the first T+1-floor(T/2) (``"ceil"``).
     SPEC §3 [choice]."""
+    feature_form: str = "sqrt"
+    """The invariant feature the proposed method compares (M of an execution and M_Lambda of
+    a skill): eq. (1) as printed, a square root (``"sqrt"``), or its square, the quadratic form
+    without the root (``"squared"``): a hypothesis about the magnitudes the paper prints
+    (-70.47, -31.25, -39.85), never a fix. SPEC §3, §10."""
     pinv_rcond: float = 1e-10
     """Eigenvalues below ``pinv_rcond * largest`` count as zero in the pseudo-inverse.
     SPEC §3 [choice]."""

@@ -155,8 +155,9 @@ def options_reference(cfg, trial, experiment):
         s, option, t, ret, coll, inside = room.start_state, None, 0, 0.0, 0, 0
         while t < cfg.max_steps:
             n = n_choices(s)
-            if option is not None and Q[s, option] < Q[s, :n].max():
-                option = None  # interruption
+            interrupt = cfg.option_interruption
+            if interrupt and option is not None and Q[s, option] < Q[s, :n].max():
+                option = None  # interruption (none under option_interruption=False)
             if option is None:
                 c = softmax_choice(Q[s, :n], tau, rng.random())
                 option = c if c >= 4 else None
@@ -223,6 +224,10 @@ def skill_value_update(cfg, QL, Q, s_lam, lam, M_lam, k, R, s_end, readings, com
             np.array(readings), split=split, singular_handling=cfg.singular_handling,
             ridge_eps=cfg.ridge_eps, rcond=cfg.pinv_rcond,
         )  # fmt: skip
+        if cfg.feature_form == "squared":  # SPEC §10: the square of eq. (1)
+            M = M * M
+        elif cfg.feature_form != "sqrt":
+            raise AssertionError(f"unknown feature_form {cfg.feature_form!r}")
         r_int = cfg.r_p * math.exp(-abs(M - M_lam) / cfg.rho)
     target = r_int
     target += R if cfg.skill_value_extrinsic else 0.0
@@ -346,6 +351,7 @@ SWITCHES = {
     "skill_value_extrinsic": (True, False),
     "skill_value_bootstrap": (True, False),
     "options_share_rooms": (True, False),
+    "option_interruption": (True, False),
 }
 ALL_VALUES = [(f, v) for f, values in {**CHOICES, **SWITCHES}.items() for v in values]
 #: A short run in which every rule shows: the step limit cuts executions short, and the

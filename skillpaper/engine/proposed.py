@@ -45,6 +45,7 @@ from .invariant_feature import _half_split, _invariant_feature
 from .q_learning import _max4, _q_update
 from .records import (
     EPISODES_DONE,
+    FORM_SQUARED,
     ORIGIN_EPISODE,
     ORIGIN_SKILL,
     PARTIAL_SEQUENCE,
@@ -70,6 +71,8 @@ def _execution_reward(xi_buf, k, M_skill, rule, complete):
     split = _half_split(n, rule.split_rule)  # SPEC §3: default Xi_a = the first floor(k/2)
     if 1 <= split <= n - 1 and (complete or rule.partial_rule == PARTIAL_SEQUENCE):
         M = _invariant_feature(xi_buf, n, split, rule.singular_mode, rule.ridge_eps, rule.rcond)
+        if rule.form == FORM_SQUARED:  # the printed-magnitude hypothesis (SPEC §10)
+            M = M * M
         return _intrinsic_reward(M, M_skill, rule.r_p, rule.rho)  # eq. (7)
     return 0.0
 

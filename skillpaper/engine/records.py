@@ -58,6 +58,7 @@ FIXED_LENGTH, UNTIL_DEVIATION = 0, 1
 PARTIAL_SEQUENCE, PARTIAL_ZERO = 0, 1
 TERM_AREA_OR_GOAL, TERM_AREA_EXIT = 0, 1
 ACCEPT_NO_REVISIT, ACCEPT_SHORTEST, ACCEPT_OPTIMAL = 0, 1, 2
+FORM_SQRT, FORM_SQUARED = 0, 1
 
 #: The kernel code of every value of every config field a kernel branches on.
 KERNEL_CODES: dict[str, dict[str, int]] = {
@@ -69,6 +70,7 @@ KERNEL_CODES: dict[str, dict[str, int]] = {
     "skill_execution": {"fixed_length": FIXED_LENGTH, "until_deviation": UNTIL_DEVIATION},
     "cut_short_intrinsic": {"partial": PARTIAL_SEQUENCE, "zero": PARTIAL_ZERO},
     "option_termination": {"area_or_goal": TERM_AREA_OR_GOAL, "area_exit": TERM_AREA_EXIT},
+    "feature_form": {"sqrt": FORM_SQRT, "squared": FORM_SQUARED},
     "skill_acceptance": {
         "no_revisit": ACCEPT_NO_REVISIT,
         "shortest": ACCEPT_SHORTEST,
@@ -179,6 +181,7 @@ class SkillRule(NamedTuple):
         split_rule: code of ``feature_split``.
         exec_rule: code of ``skill_execution``.
         partial_rule: code of ``cut_short_intrinsic``.
+        form: code of ``feature_form`` (eq. (1) as printed, or its square; SPEC §10).
     """
 
     beta: float
@@ -195,6 +198,7 @@ class SkillRule(NamedTuple):
     split_rule: int
     exec_rule: int
     partial_rule: int
+    form: int = FORM_SQRT
 
     @classmethod
     def from_config(cls, config) -> SkillRule:
@@ -214,6 +218,7 @@ class SkillRule(NamedTuple):
             kernel_code("feature_split", config.feature_split),
             kernel_code("skill_execution", config.skill_execution),
             kernel_code("cut_short_intrinsic", config.cut_short_intrinsic),
+            kernel_code("feature_form", config.feature_form),
         )
 
 

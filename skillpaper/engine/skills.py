@@ -99,13 +99,15 @@ def skill_feature(room: Room, actions, config: PaperConfig) -> float:
     xi = feature_sequence(room, states, config.odometer_metric)
     if len(xi) < 3:  # a one-move skill has an empty first half: no M (SPEC §6)
         return 0.0
-    return invariant_feature(
+    M = invariant_feature(
         xi,
         split=half_split(len(xi), config.feature_split),
         singular_handling=config.singular_handling,
         ridge_eps=config.ridge_eps,
         rcond=config.pinv_rcond,
     )
+    # feature_form "squared" (SPEC §10): M_Lambda on the same scale as the M of executions
+    return M * M if config.feature_form == "squared" else M
 
 
 @njit(cache=True, nogil=True)
