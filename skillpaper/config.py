@@ -200,11 +200,13 @@ class PaperConfig:
             raise ValueError(f"pinv_rcond={self.pinv_rcond!r} must be in (0, 1)")
         _positive_int("n_skills", self.n_skills, minimum=0)
         _positive_int("skill_room_size", self.skill_room_size, minimum=3)
-        if 3 * self.skill_room_size != self.room_size and self.n_skills > 0:
-            # Fig. 8: the test room is cut into nine areas of the acquisition room's size.
+        if self.room_size % self.skill_room_size != 0 and self.n_skills > 0:
+            # Fig. 8: the test room is cut into areas of the acquisition room's size (nine in
+            # the paper's 15 x 15 room; (room_size / skill_room_size)^2 in larger rooms).
             raise ValueError(
-                f"skill_room_size={self.skill_room_size} must be room_size/3 "
-                f"(= {self.room_size / 3:g}) so that the room splits into nine areas (Fig. 8)"
+                f"skill_room_size={self.skill_room_size} must divide room_size="
+                f"{self.room_size} so that the room splits into areas of the acquisition "
+                f"room's size (Fig. 8: nine areas of 5 x 5 in the 15 x 15 room)"
             )
         _count(
             "skill_room_obstacles",

@@ -112,7 +112,7 @@ BAD = [
     ("room_size", 2, r"room_size=2 must be an integer >= 3"),
     ("sensor_range", 0, r"sensor_range=0 must be an integer >= 1"),
     ("skill_room_size", 2, r"skill_room_size=2 must be an integer >= 3"),
-    ("skill_room_size", 4, r"skill_room_size=4 must be room_size/3"),
+    ("skill_room_size", 4, r"skill_room_size=4 must divide room_size=15"),
     # wrong types
     ("room_size", 15.0, r"room_size=15\.0 must be of type int"),
     ("room_size", True, r"room_size=True must be of type int"),

@@ -49,8 +49,9 @@ class Options:
     Attributes
         action: ``int64[n_policies, n_states]``, the action option k takes in test-room state
             s (option k of the area containing s); -1 on walls.
-        area: ``int64[n_states]``, area index 0..8 of each interior state (-1 on walls);
-            area (i, j) covers x in 5i+1..5i+5, y in 5j+1..5j+5, index 3j + i.
+        area: ``int64[n_states]``, area index of each interior state (-1 on walls); with
+            k = room size / area size areas per side (3 in the paper's room, Fig. 8), area
+            (i, j) covers x in 5i+1..5i+5, y in 5j+1..5j+5 (for 5 x 5 areas), index k j + i.
         local_goal: ``uint8[n_states]``, 1 on each area's local goal cell.
         termination: kernel code of ``option_termination``.
     """
@@ -77,20 +78,24 @@ class Options:
 
     @property
     def n_options(self) -> int:
-        """Options in the whole room (9 areas x policies)."""
-        return 9 * self.n_policies
+        """Options in the whole room (areas x policies; 9 x 5 = 45 in the paper's room)."""
+        return int(self.area.max() + 1) * self.n_policies
 
 
 def build_options(
     room: Room, policies, area_size: int, termination: str = "area_or_goal"
 ) -> Options:
-    """Assign every acquisition policy to each of the nine areas of ``room`` (Fig. 8).
+    """Assign every acquisition policy to each of the nine areas of ``room`` (Fig. 8); a room
+    of k times the area size per side has k^2 areas (beyond the paper, SPEC §10).
 
     ``policies``: greedy policies over the flat states of an acquisition room of interior
     size ``area_size`` (width ``area_size + 2``)."""
     code = kernel_code("option_termination", termination)
-    if room.size != 3 * area_size:
-        raise ValueError(f"room size {room.size} is not 3 x area size {area_size} (Fig. 8)")
+    if room.size % area_size != 0:
+        raise ValueError(
+            f"room size {room.size} is not a multiple of the area size {area_size} (Fig. 8)"
+        )
+    per_side = room.size // area_size
     w, aw = room.width, area_size + 2
     n_states = w * w
     policies = [np.asarray(p, dtype=np.int64) for p in policies]
@@ -102,7 +107,7 @@ def build_options(
             s = y * w + x
             i, j = (x - 1) // area_size, (y - 1) // area_size
             lx, ly = x - area_size * i, y - area_size * j
-            area[s] = 3 * j + i
+            area[s] = per_side * j + i
             local_goal[s] = lx == area_size and ly == area_size
             for k, p in enumerate(policies):
                 action[k, s] = p[ly * aw + lx]
