@@ -64,7 +64,7 @@ def test_macro_episode_by_hand():
 def test_macro_cut_short_by_the_step_limit_bootstraps_from_where_it_stopped():
     """Step limit 2 inside a 4-step macro-action: k = 2, R = -0.1 (1 + g), and the target
     bootstraps from the cell reached, (3,1), whose values are set to 1 beforehand."""
-    cfg = PaperConfig(max_steps=2)
+    cfg = PaperConfig(max_steps=2, n_skills=0)  # no acquisition: the skill table is built here
     room = Room(size=3, obstacles=np.zeros((0, 2), dtype=np.int64), sensor_range=2)
     grid = _grid(room, cfg)
     sched = Schedule.from_config(cfg)

@@ -1,0 +1,98 @@
+"""The runs of the stress-test chapter (beyond the paper, SPEC §10), defined once.
+
+The chapter and the discussion both read them through :func:`cached_protocol`, so the same
+settings give the same cached runs:
+
+- :data:`GOAL_PLACEMENTS`: where the test goal (and, once, the start) moves, the skills kept;
+- :func:`size_config`: a room of another side at the paper's obstacle density, with the
+  episodes, the temperature schedule and the step limit scaled;
+- :func:`headline`: the few numbers the discussion states, computed from those runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .cache import cached_protocol
+from .config import PaperConfig
+from .scale import Scale, current_scale
+
+__all__ = ["LEARNERS4", "GOAL_PLACEMENTS", "ROOM_SIDES", "size_config", "size_scale", "headline"]
+
+#: The paper's three learners and the skills as macro-actions.
+LEARNERS4 = ("q_learning", "options", "proposed", "macro_actions")
+
+#: Goal placements of the goal-placement study: label -> config changes.
+GOAL_PLACEMENTS = {
+    "paper: corner (15,15)": {},
+    "corner (15,1)": {"goal_x": 15, "goal_y": 1},
+    "corner (1,15)": {"goal_x": 1, "goal_y": 15},
+    "centre (8,8)": {"goal_x": 8, "goal_y": 8},
+    "wall (8,1)": {"goal_x": 8, "goal_y": 1},
+    "wall (15,8)": {"goal_x": 15, "goal_y": 8},
+    "wall (8,15)": {"goal_x": 8, "goal_y": 15},
+    "wall (1,8)": {"goal_x": 1, "goal_y": 8},
+    "random free cell per trial": {"goal_placement": "random"},
+    "swapped: start (15,15), goal (1,1)": {"start_x": 15, "start_y": 15, "goal_x": 1, "goal_y": 1},
+}
+
+#: Sides of the room-size study.
+ROOM_SIDES = (15, 25, 35)
+
+
+def size_config(config: PaperConfig, side: int) -> PaperConfig:
+    """``config`` in a room of ``side`` cells per side: obstacles at the density of
+    ``config`` (30 of 13^2 cells in the paper's room), episodes and the temperature's decay
+    constant times (side / room_size)^2 (the same schedule stretched over the larger state
+    space), the step limit times side / room_size. Skills stay skill_room_size."""
+    f = (side / config.room_size) ** 2
+    eligible = (config.room_size - 2) ** 2
+    return config.replace(
+        room_size=side,
+        n_obstacles=round(config.n_obstacles * (side - 2) ** 2 / eligible),
+        episodes=round(config.episodes * f),
+        max_steps=round(config.max_steps * side / config.room_size),
+        tau_decay=config.tau_decay * f,
+    )
+
+
+def size_scale(scale: Scale, config: PaperConfig) -> Scale:
+    """``scale`` with the episodes of ``config`` (a scale sets the episodes of a run)."""
+    return dataclasses.replace(scale, episodes=config.episodes)
+
+
+def _mean_steps(res, method: str) -> np.ndarray:
+    return res.trial_curves("steps")[res.index(method)].mean(axis=-1)
+
+
+def headline(scale: Scale | str | None = None) -> dict:
+    """The numbers of the stress tests that the discussion states (mean steps per episode,
+    mean over trials; ``ratio_*``: steps relative to the shortest path), from the cached runs
+    of the chapter."""
+    from .stats import paired_t
+
+    scale = scale if isinstance(scale, Scale) else current_scale(scale)
+    config = cached_protocol(scale=scale).config
+    base = cached_protocol(scale=scale)
+    macro = cached_protocol(methods=("macro_actions",), scale=scale)
+    out = {m: float(_mean_steps(base, m).mean()) for m in base.methods}
+    out["macro_actions"] = float(_mean_steps(macro, "macro_actions").mean())
+    out["p_macro_proposed"] = paired_t(
+        _mean_steps(macro, "macro_actions"), _mean_steps(base, "proposed")
+    )[1]
+    corner = cached_protocol(config.replace(**GOAL_PLACEMENTS["corner (15,1)"]), LEARNERS4, scale)
+    for m in LEARNERS4:
+        out[f"corner_{m}"] = float(_mean_steps(corner, m).mean())
+    big = size_config(config, max(ROOM_SIDES))
+    room = cached_protocol(big, LEARNERS4, size_scale(scale, big))
+    sp = room.shortest_path.astype(float)
+    for m in LEARNERS4:
+        out[f"ratio_big_{m}"] = float((_mean_steps(room, m) / sp).mean())
+    sp0 = base.shortest_path.astype(float)
+    for m in base.methods:
+        out[f"ratio_base_{m}"] = float((_mean_steps(base, m) / sp0).mean())
+    squared = cached_protocol(config.replace(feature_form="squared"), ("proposed",), scale)
+    out["squared"] = float(_mean_steps(squared, "proposed").mean())
+    return out
