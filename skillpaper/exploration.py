@@ -43,12 +43,14 @@ from .engine.protocol import (
 
 __all__ = [
     "DIAGONAL_BAND",
+    "check_visits_run",
+    "prepared_trials",
+    "run_visits",
     "experiment_visits",
     "visit_counts",
     "trial_rooms",
     "free_cells",
     "diagonal_band",
-    "state_grid",
     "tried_fractions",
     "start_distances",
     "half_share_cells",
@@ -61,9 +63,9 @@ __all__ = [
 DIAGONAL_BAND = 2
 
 
-def _setup(config, methods, trials, experiments, seed, workers, episodes):
+def check_visits_run(config, methods, trials, experiments, seed, workers, episodes):
     """The checks of :func:`skillpaper.engine.protocol.run_protocol`; ``episodes`` overrides
-    ``config.episodes``."""
+    ``config.episodes``. Returns ``(config, methods, workers)``."""
     config, methods, _, _, _, workers = check_run(
         config, methods, trials, experiments, seed, workers
     )
@@ -72,12 +74,15 @@ def _setup(config, methods, trials, experiments, seed, workers, episodes):
     return config, methods, workers
 
 
-def _prepare(config, methods, trials, seed, pool) -> list[Trial]:
+def prepared_trials(config, methods, trials, seed, pool) -> list[Trial]:
+    """Trials ``0..trials-1`` drawn on ``pool`` (with skills and options if ``methods`` need
+    them), as a list."""
     return list(prepare_trials(config, methods, trials, seed, pool))
 
 
-def _run_visits(config, methods, prepared, experiments, seed, pool) -> np.ndarray:
-    """The counts of every (method, trial, experiment) of ``prepared`` trials."""
+def run_visits(config, methods, prepared, experiments, seed, pool) -> np.ndarray:
+    """The counts of every (method, trial, experiment) of ``prepared`` trials: int64
+    ``visits[method, trial, experiment, state, action]``, run on ``pool``."""
     n_states = prepared[0].room.blocked.size
     out = np.zeros((len(methods), len(prepared), experiments, n_states, 4), dtype=np.int64)
 
@@ -113,10 +118,12 @@ def experiment_visits(
     Returns
         int64 ``visits[method, trial, experiment, state, action]``.
     """
-    config, methods, workers = _setup(config, methods, trials, experiments, seed, workers, episodes)
+    config, methods, workers = check_visits_run(
+        config, methods, trials, experiments, seed, workers, episodes
+    )
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        prepared = _prepare(config, methods, trials, seed, pool)
-        return _run_visits(config, methods, prepared, experiments, seed, pool)
+        prepared = prepared_trials(config, methods, trials, seed, pool)
+        return run_visits(config, methods, prepared, experiments, seed, pool)
 
 
 def visit_counts(
@@ -157,16 +164,6 @@ def diagonal_band(room: Room, k: int = DIAGONAL_BAND) -> np.ndarray:
     s = np.arange(room.blocked.size)
     x, y = s % room.width, s // room.width
     return free_cells(room) & (np.abs(x - y) <= k)
-
-
-def state_grid(room: Room, per_state: np.ndarray) -> np.ndarray:
-    """A per-state array (``[state]``, or ``[state, action]`` summed over actions) as a
-    ``[y, x]`` grid of ``width x width`` cells, walls included (for ``imshow`` with
-    ``origin="lower"``: x to the right, y up, SPEC §1)."""
-    per_state = np.asarray(per_state)
-    if per_state.ndim == 2:
-        per_state = per_state.sum(axis=1)
-    return per_state.reshape(room.width, room.width)
 
 
 def tried_fractions(visits: np.ndarray, room: Room) -> tuple[float, float]:
