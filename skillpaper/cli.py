@@ -8,16 +8,26 @@ Subcommands
     ``run``
         One protocol with config overrides (``--set field=value``).
     ``figure N``
-        One of the paper's figures from cached or fresh results.
+        One of the paper's figures (a row of :data:`FIGURES`), from cached or fresh results
+        where it needs a run.
     ``config``
         The default :class:`~skillpaper.config.PaperConfig`, each field with the section of
         the paper or the SPEC item it comes from.
 
 With no subcommand it prints a short summary of a smoke-scale run.
 
-Exit status: 0 on success; 2 on a bad argument, setting or output path (a missing or
-read-only directory, a file where a directory is meant); 1 when the environment fails (a
-full disk); 130 on Ctrl-C or SIGTERM. Every error is one line on stderr, never a traceback.
+Exit status: 0 on success; 2 on the user's mistake: a bad argument, setting or output path (a
+missing or read-only directory, a file where a directory is meant), or a run its settings
+cannot carry out (:class:`~skillpaper.config.SettingError`: a skill acquisition that fails,
+a run too large for the memory); 1 when the environment fails (a full disk); 130 on Ctrl-C or
+SIGTERM. Each of these is one line on stderr, never a traceback.
+
+A command runs in two steps: first everything is taken from the user's arguments (parsed,
+validated, output paths checked), then the computation runs. A ``ValueError`` of the first
+step is the user's mistake (exit 2); one of the second step, other than a ``SettingError``, is
+a fault of skillpaper, not disguised as a usage error: the command ends with its traceback
+(exit 1).
+
 Output paths are checked before any computing. Every output file is written to a temporary
 file and renamed, and ``reproduce`` builds its whole directory beside the target and renames
 it into place, so an interrupted command leaves the old output or the complete new one.
@@ -29,16 +39,17 @@ import argparse
 import dataclasses
 import errno
 import importlib
-import inspect
 import json
 import os
 import sys
+import textwrap
 import warnings
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
-from .config import PaperConfig, field_doc, field_names
-from .engine.protocol import METHODS, run_protocol
+from .config import PaperConfig, SettingError, field_doc, field_names
+from .engine.protocol import METHODS, check_run, run_protocol
 from .export import export_results, write_results
 from .files import check_writable, is_users_mistake, publish_directory, terminate_as_interrupt
 from .results import Results, atomic_write
@@ -51,28 +62,88 @@ __all__ = [
     "config_from_assignments",
     "summary_frame",
     "available_figures",
+    "FigureEntry",
     "FIGURES",
+    "TRIAL_USES",
+    "UsageError",
 ]
 
-#: Where each paper figure is drawn: module and whether it needs protocol results.
-FIGURES: dict[int, str] = {
-    3: "skillpaper.figures",
-    4: "skillpaper.figures",
-    5: "skillpaper.figures",
-    6: "skillpaper.figures",
-    7: "skillpaper.figures",
-    8: "skillpaper.figures",
-    9: "skillpaper.curves",
-    10: "skillpaper.curves",
-    11: "skillpaper.curves",
+
+# ---------------------------------------------------------------------------------------
+# The figures the command line draws
+# ---------------------------------------------------------------------------------------
+#: What ``--trial T`` selects for a figure (:attr:`FigureEntry.trial`).
+TRIAL_USES = {
+    "results": "the drawing function gets the run's Results and trial=T (an index)",
+    "trial": "the drawing function gets trial=(trial T of the master seed, prepare_trial)",
+    "skill": "the drawing function gets skill=(the first skill of that trial)",
 }
 
+
+@dataclass(frozen=True)
+class FigureEntry:
+    """A figure that ``skillpaper figure N`` draws: a row of :data:`FIGURES`.
+
+    ``number`` is the paper's figure number (the only figure number a reader sees);
+    ``function`` names the drawing function in ``module``; ``needs_results`` says whether
+    it is drawn from a protocol run's :class:`~skillpaper.results.Results` (its first
+    argument), which the command reads from the cache or computes; ``trial`` says what
+    ``--trial T`` selects (a key of :data:`TRIAL_USES`; None: the figure draws no single
+    trial and ``--trial`` is refused); ``description`` is its line in ``skillpaper figure
+    --help``."""
+
+    number: str
+    module: str
+    function: str
+    needs_results: bool
+    trial: str | None
+    description: str
+
+    def __post_init__(self):
+        if self.trial is not None and self.trial not in TRIAL_USES:
+            raise ValueError(f"Fig. {self.number}: trial={self.trial!r} is not in {TRIAL_USES}")
+        if self.trial is not None and (self.trial == "results") != self.needs_results:
+            raise ValueError(
+                f"Fig. {self.number}: trial='results' is for a figure of a run's results, "
+                "and a figure of a run's results takes --trial only as 'results'"
+            )
+
+    def load(self) -> Callable:
+        """The drawing function."""
+        return getattr(importlib.import_module(self.module), self.function)
+
+
+#: Every figure the command line draws, by the paper's figure number (a string). To add a
+#: figure, add its row; choices, help and dispatch follow from the table.
+FIGURES: dict[str, FigureEntry] = {
+    entry.number: entry
+    for entry in (
+        FigureEntry("3", "skillpaper.figures", "figure_3", False, None,
+                    "symmetric trajectories: two paths with equal xi_1 and their M (eq. (1))"),
+        FigureEntry("4", "skillpaper.figures", "figure_4", False, None,
+                    "asymmetric trajectories: two walk-around paths and their M"),
+        FigureEntry("6", "skillpaper.figures", "figure_6", False, "trial",
+                    "example of task: the test room of trial T"),
+        FigureEntry("7", "skillpaper.figures", "figure_7", False, "skill",
+                    "environment for skill setting: an acquisition room, skill 1 of trial T"),
+        FigureEntry("8", "skillpaper.figures", "figure_8", False, "trial",
+                    "settings of option: the nine areas and the option policies of trial T"),
+        FigureEntry("9", "skillpaper.curves", "figure_9", True, "results",
+                    "elapsed time step: steps per episode in trial T of the run"),
+        FigureEntry("10", "skillpaper.curves", "figure_10", True, None,
+                    "mean of elapsed time step: mean over the trials, 95% bootstrap bands"),
+        FigureEntry("11", "skillpaper.curves", "figure_11", True, None,
+                    "intrinsic reward per skill execution (eq. (7)); executions per episode"),
+    )
+}  # fmt: skip
+
 #: Figures written by ``reproduce`` (Sec. IV-B).
-REPRODUCE_FIGURES = (9, 10, 11)
+REPRODUCE_FIGURES = ("9", "10", "11")
 
 
 class UsageError(Exception):
-    """A bad command line; reported in one line with exit status 2."""
+    """The user's mistake on the command line (an argument, a setting, an output path);
+    reported in one line with exit status 2."""
 
 
 class OutputError(Exception):
@@ -204,37 +275,10 @@ def _use_agg() -> None:
     matplotlib.rcParams["svg.hashsalt"] = "skillpaper"  # reproducible SVG ids
 
 
-def _figure_function(number: int) -> Callable:
-    module_name = FIGURES.get(number)
-    func = None
-    if module_name is not None:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError:
-            module = None
-        func = getattr(module, f"figure_{number}", None)
-    if func is None:
-        available = ", ".join(str(n) for n in available_figures()) or "none"
-        raise UsageError(f"figure {number} is not available (available: {available})")
-    return func
-
-
-def available_figures() -> list[int]:
-    """Paper figure numbers whose drawing function is installed."""
-    found = []
-    for number, module_name in FIGURES.items():
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError:
-            continue
-        if callable(getattr(module, f"figure_{number}", None)):
-            found.append(number)
-    return found
-
-
-def _needs_results(func: Callable) -> bool:
-    params = list(inspect.signature(func).parameters)
-    return bool(params) and params[0] in ("results", "res")
+def available_figures() -> list[str]:
+    """The paper's figure numbers that ``skillpaper figure`` draws (the keys of
+    :data:`FIGURES`)."""
+    return list(FIGURES)
 
 
 def _as_figure(obj):
@@ -248,22 +292,21 @@ def _as_figure(obj):
     raise TypeError(f"a figure function returned {type(obj).__name__}, not a matplotlib Figure")
 
 
-def _draw(number: int, results_fn: Callable[[], Results], seed: int = 0, trial: int = 0):
-    """Figure ``number``: from the protocol results (Figs. 9-11; Fig. 9 of trial ``trial``)
-    or from trial ``trial`` of master seed ``seed`` (the test room, skills and options of
-    Figs. 6-8); Figs. 3-4 take no run."""
-    func = _figure_function(number)
+def _draw(number: str, results_fn: Callable[[], Results], seed: int = 0, trial: int = 0):
+    """Figure ``number`` as its row of :data:`FIGURES` says: from the run's results
+    (``results_fn()``), or from trial ``trial`` of master seed ``seed``, or from nothing."""
+    entry = FIGURES[number]
+    func = entry.load()
     _use_agg()
-    params = inspect.signature(func).parameters
-    if _needs_results(func):
-        kwargs = {"trial": trial} if "trial" in params else {}
+    if entry.needs_results:
+        kwargs = {"trial": trial} if entry.trial == "results" else {}
         return _as_figure(func(results_fn(), **kwargs))
     kwargs = {}
-    if "trial" in params or "skill" in params:
+    if entry.trial in ("trial", "skill"):
         from .engine.protocol import prepare_trial
 
         drawn = prepare_trial(PaperConfig(), seed, trial)
-        kwargs = {"trial": drawn} if "trial" in params else {"skill": drawn.skills[0]}
+        kwargs = {"trial": drawn} if entry.trial == "trial" else {"skill": drawn.skills[0]}
     return _as_figure(func(**kwargs))
 
 
@@ -347,39 +390,65 @@ def _check_reproduce_dir(out: Path) -> None:
             )
 
 
-def _cmd_reproduce(args) -> int:
+#: A command once the user's arguments are taken: it computes and returns the exit status.
+Command = Callable[[], int]
+
+
+def _check_run_fits(args, config: PaperConfig, scale: Scale, methods=METHODS) -> None:
+    """The protocol's own checks of a run's arguments and its memory estimate
+    (:func:`~skillpaper.engine.protocol.check_run`,
+    :func:`~skillpaper.resources.check_run_memory`), made while taking the arguments."""
+    from .resources import check_run_memory
+
+    config, methods, trials, experiments, _, workers = check_run(
+        config.replace(**scale.config_changes()),
+        methods,
+        scale.trials,
+        scale.experiments,
+        args.seed,
+        args.workers,
+    )
+    check_run_memory(config, methods, trials, experiments, workers)
+
+
+def _cmd_reproduce(args) -> Command:
     scale = current_scale(args.scale)
     out = Path(args.out)
+    _check_run_fits(args, PaperConfig(), scale)
     _check_reproduce_dir(out)
-    _say(args, f"skillpaper reproduce: {scale.describe()}, seed {args.seed}")
-    results = _protocol(args, PaperConfig(), scale)
 
-    from .stats import paired_tests
+    def reproduce() -> int:
+        _say(args, f"skillpaper reproduce: {scale.describe()}, seed {args.seed}")
+        results = _protocol(args, PaperConfig(), scale)
 
-    tests = paired_tests(results)
+        from .stats import paired_tests
 
-    def published():
-        _ON_DISK["note"] = f"{out} was written completely"
+        tests = paired_tests(results)
 
-    # all files or none: built beside out, renamed into place at once
-    with publish_directory(out, on_published=published) as staging:
-        written = list(export_results(results, staging).values())
-        results.save(staging / "results.npz")
-        written.append(staging / "results.npz")
-        if hasattr(tests, "to_csv"):
-            with atomic_write(staging / "paired_tests.csv") as tmp:
-                tests.to_csv(tmp)
-            written.append(staging / "paired_tests.csv")
-        for number in REPRODUCE_FIGURES:
-            paths = [staging / f"fig{number}{suffix}" for suffix in (".png", ".svg")]
-            _save_figure(_draw(number, lambda: results), *paths)
-            written.extend(paths)
-    for path in written:
-        _say(args, f"wrote {out / path.name}")
-    print()
-    print("Paired t-tests between methods (Sec. IV-B; unit: trial, statistic: mean steps)")
-    print(_format_table(tests))
-    return 0
+        def published():
+            _ON_DISK["note"] = f"{out} was written completely"
+
+        # all files or none: built beside out, renamed into place at once
+        with publish_directory(out, on_published=published) as staging:
+            written = list(export_results(results, staging).values())
+            results.save(staging / "results.npz")
+            written.append(staging / "results.npz")
+            if hasattr(tests, "to_csv"):
+                with atomic_write(staging / "paired_tests.csv") as tmp:
+                    tests.to_csv(tmp)
+                written.append(staging / "paired_tests.csv")
+            for number in REPRODUCE_FIGURES:
+                paths = [staging / f"fig{number}{suffix}" for suffix in (".png", ".svg")]
+                _save_figure(_draw(number, lambda: results), *paths)
+                written.extend(paths)
+        for path in written:
+            _say(args, f"wrote {out / path.name}")
+        print()
+        print("Paired t-tests between methods (Sec. IV-B; unit: trial, statistic: mean steps)")
+        print(_format_table(tests))
+        return 0
+
+    return reproduce
 
 
 def _scale_for(args, config: PaperConfig, explicit_episodes: bool) -> Scale:
@@ -397,73 +466,115 @@ def _scale_for(args, config: PaperConfig, explicit_episodes: bool) -> Scale:
     return Scale("custom", trials, experiments, episodes)
 
 
-def _cmd_run(args) -> int:
+def _cmd_run(args) -> Command:
     config = config_from_assignments(args.set or ())
     explicit = any(parse_assignment(a)[0] == "episodes" for a in args.set or ())
     scale = _scale_for(args, config, explicit)
     methods = tuple(dict.fromkeys(args.method or METHODS))
+    _check_run_fits(args, config, scale, methods)
     out = None if args.out is None else Path(args.out)
     if out is not None:
         _check_suffix(out, _RESULT_SUFFIXES, "--out")
         _preflight(out, "--out")
     changed = {k: v for k, v in config.to_dict().items() if v != getattr(PaperConfig(), k)}
     changed.pop("episodes", None)
-    _say(
-        args,
-        f"skillpaper run: {', '.join(methods)}; {scale.describe()}, seed {args.seed}"
-        + (f"; {', '.join(f'{k}={v!r}' for k, v in changed.items())}" if changed else ""),
-    )
-    results = _protocol(args, config, scale, methods)
-    if out is not None:
-        write_results(results, out)
-        _ON_DISK["note"] = f"{out} was written completely"
-        _say(args, f"wrote {out}")
-    print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
-    _say(args, f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
-    return 0
+
+    def run() -> int:
+        _say(
+            args,
+            f"skillpaper run: {', '.join(methods)}; {scale.describe()}, seed {args.seed}"
+            + (f"; {', '.join(f'{k}={v!r}' for k, v in changed.items())}" if changed else ""),
+        )
+        results = _protocol(args, config, scale, methods)
+        if out is not None:
+            write_results(results, out)
+            _ON_DISK["note"] = f"{out} was written completely"
+            _say(args, f"wrote {out}")
+        print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
+        _say(args, f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
+        return 0
+
+    return run
 
 
-def _cmd_figure(args) -> int:
-    number = args.number
-    func = _figure_function(number)  # fail before any computing
-    out = Path(args.out or f"fig{number}.png")
+def _cmd_figure(args) -> Command:
+    entry = FIGURES[args.number]  # one of the parser's choices
+    scale = current_scale(args.scale)
+    trial = 0 if args.trial is None else args.trial
+    if args.trial is not None and entry.trial is None:
+        raise UsageError(f"--trial {args.trial}: Fig. {entry.number} draws no single trial")
+    if entry.trial == "results" and trial >= scale.trials:
+        raise UsageError(
+            f"--trial {trial}: the run at {scale.name} scale has trials 0..{scale.trials - 1}"
+        )
+    if entry.needs_results:
+        _check_run_fits(args, PaperConfig(), scale)
+    out = Path(args.out or f"fig{entry.number}.png")
     _check_suffix(out, _FIGURE_SUFFIXES, "--out")
     _preflight(out, "--out")
-    scale = current_scale(args.scale)
-    if _needs_results(func):
-        _say(args, f"skillpaper figure {number}: {scale.describe()}, seed {args.seed}")
-    fig = _draw(number, lambda: _protocol(args, PaperConfig(), scale), args.seed, args.trial)
-    _save_figure(fig, out)
-    _ON_DISK["note"] = f"{out} was written completely"
-    _say(args, f"wrote {out}")
-    return 0
 
+    def figure() -> int:
+        if entry.needs_results:
+            _say(args, f"skillpaper figure {entry.number}: {scale.describe()}, seed {args.seed}")
 
-def _cmd_config(args) -> int:
-    config = config_from_assignments(args.set or ())
-    if args.json:
-        print(json.dumps(config.to_dict(), indent=2))
+        def results() -> Results:
+            return _protocol(args, PaperConfig(), scale)
+
+        _save_figure(_draw(entry.number, results, args.seed, trial), out)
+        _ON_DISK["note"] = f"{out} was written completely"
+        _say(args, f"wrote {out}")
         return 0
-    default = PaperConfig()
-    for name, value in config.to_dict().items():
-        mark = "" if value == getattr(default, name) else "   (changed)"
-        print(f"{name} = {value!r}{mark}")
-        print(f"    {field_doc(name)}")
-    return 0
+
+    return figure
 
 
-def _cmd_summary(args) -> int:
+def _cmd_config(args) -> Command:
+    config = config_from_assignments(args.set or ())
+
+    def show() -> int:
+        if args.json:
+            print(json.dumps(config.to_dict(), indent=2))
+            return 0
+        default = PaperConfig()
+        for name, value in config.to_dict().items():
+            mark = "" if value == getattr(default, name) else "   (changed)"
+            print(f"{name} = {value!r}{mark}")
+            print(f"    {field_doc(name)}")
+        return 0
+
+    return show
+
+
+def _cmd_summary(args) -> Command:
     """No subcommand: a short summary of a smoke-scale run."""
     scale = SCALES["smoke"]
-    from .cache import cached_protocol
 
-    results = cached_protocol(scale=scale, seed=0, progress=not args.quiet)
-    print(f"skillpaper: {scale.describe()}, seed 0 (the paper uses 30 x 10 x 300)")
-    print("Steps per episode (Figs. 9-10), mean over trials:")
-    print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
-    print(f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
-    print("The full protocol: 'skillpaper reproduce'; every command: 'skillpaper --help'.")
-    return 0
+    def summary() -> int:
+        from .cache import cached_protocol
+
+        results = cached_protocol(scale=scale, seed=0, progress=not args.quiet)
+        print(f"skillpaper: {scale.describe()}, seed 0 (the paper uses 30 x 10 x 300)")
+        print("Steps per episode (Figs. 9-10), mean over trials:")
+        print(summary_frame(results).to_string(float_format=lambda v: f"{v:.1f}"))
+        print(f"shortest path (mean over trials): {results.shortest_path.mean():.1f} steps")
+        print("The full protocol: 'skillpaper reproduce'; every command: 'skillpaper --help'.")
+        return 0
+
+    return summary
+
+
+def _command(argv: Sequence[str] | None) -> Command:
+    """The command the user's arguments ask for, with everything taken from them: parsed,
+    validated (settings, counts, the run's memory estimate, figure and trial), output paths
+    checked. Nothing is computed here, so a ``ValueError`` raised here is the user's mistake
+    and becomes a :class:`UsageError`."""
+    try:
+        args = build_parser().parse_args(argv)
+        if args.command is None:
+            return _cmd_summary(args)
+        return args.func(args)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 # ---------------------------------------------------------------------------------------
@@ -487,6 +598,11 @@ def _integer_at_least(minimum: int) -> Callable[[str], int]:
 #: Counts (trials, experiments, episodes, workers) and indices (seed, trial).
 _count = _integer_at_least(1)
 _seed = _integer_at_least(0)
+
+
+def _numbers(numbers) -> str:
+    """Figure numbers as text: ``["3", "4", "6", "7"]`` -> ``"3, 4, 6, 7"``."""
+    return ", ".join(numbers)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -556,16 +672,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_run)
 
+    with_results = [n for n, e in FIGURES.items() if e.needs_results]
+    of_a_trial = [n for n, e in FIGURES.items() if e.trial in ("trial", "skill")]
+    of_nothing = [n for n, e in FIGURES.items() if not e.needs_results and e.trial is None]
+    with_trial = [n for n, e in FIGURES.items() if e.trial is not None]
     p = sub.add_parser(
         "figure",
         parents=[common],
-        help="one of the paper's figures",
-        description="Draw figure N of the paper (3-11 where available; 9-11 from the protocol "
-        "results at --scale, cached unless --fresh).",
+        help=f"one of the paper's figures ({_numbers(FIGURES)})",
+        description=textwrap.fill(
+            f"Draw figure N of the paper. Figs. {_numbers(with_results)}: from the protocol's "
+            "results at --scale (cached unless --fresh); "
+            f"Figs. {_numbers(of_a_trial)}: from trial T of the master seed; "
+            f"Figs. {_numbers(of_nothing)}: no run.",
+            width=78,
+        ),
+        epilog="figures:\n" + "\n".join(f"  {n:>3}  {e.description}" for n, e in FIGURES.items()),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("number", type=int, metavar="N", help="the paper's figure number")
+    p.add_argument("number", choices=tuple(FIGURES), metavar="N", help="the paper's figure number")
     p.add_argument(
-        "--trial", type=_seed, default=0, help="the trial drawn in Figs. 6-9 (default 0)"
+        "--trial",
+        type=_seed,
+        default=None,
+        help=f"the trial drawn in Figs. {_numbers(with_trial)} (default 0)",
     )
     p.add_argument("--out", default=None, metavar="FILE", help="output .png/.svg/.pdf (figN.png)")
     p.set_defaults(func=_cmd_figure)
@@ -596,12 +726,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with terminate_as_interrupt(), warnings.catch_warnings():
             warnings.showwarning = _one_line_warning
-            parser = build_parser()
-            args = parser.parse_args(argv)
-            if args.command is None:
-                return _cmd_summary(args)
-            return args.func(args)
-    except (UsageError, ValueError) as exc:
+            command = _command(argv)  # the user's arguments: their ValueError is theirs
+            return command()  # the computation: a ValueError here is a fault, not theirs
+    except (UsageError, SettingError) as exc:
         message = " ".join(str(exc).split())
         if not message.startswith("skillpaper"):
             message = f"skillpaper: error: {message}"

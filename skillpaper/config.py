@@ -17,7 +17,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
-__all__ = ["PaperConfig", "CHOICES"]
+__all__ = ["PaperConfig", "CHOICES", "SettingError"]
 
 #: Allowed values of every string-valued [choice] field.
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -352,3 +352,11 @@ def _count(name: str, value: int, eligible: int, size_field: str) -> None:
 def _finite(name: str, value: float) -> None:
     if not math.isfinite(value):
         raise ValueError(f"{name}={value!r} must be a finite number")
+
+
+class SettingError(ValueError):
+    """A run that its settings cannot carry out, found only while running: a skill
+    acquisition that fails within ``skill_episodes``, a run too large for the memory. The
+    user's settings, not a fault of skillpaper, are to change; the command line reports it
+    in one line with exit status 2. A subclass of ``ValueError``, so ``except ValueError``
+    still catches it."""

@@ -1,14 +1,17 @@
 """Memory a run needs, estimated before anything is allocated, and the memory available.
 
-:func:`check_run_memory` refuses (``ValueError``, with the estimate) a protocol run whose
-result arrays and per-experiment tables exceed the available memory, rather than failing
-with a ``MemoryError`` (or being killed) after allocating gigabytes.
+:func:`check_run_memory` refuses (:class:`~skillpaper.config.SettingError`, a
+``ValueError``, with the estimate) a protocol run whose result arrays and per-experiment
+tables exceed the available memory, rather than failing with a ``MemoryError`` (or being
+killed) after allocating gigabytes.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+
+from .config import SettingError
 
 __all__ = ["available_memory", "run_bytes", "room_bytes", "check_fits", "check_run_memory"]
 
@@ -78,10 +81,11 @@ def _gib(n: int) -> str:
 def check_fits(
     nbytes: int, what: str, hint: str = "use fewer trials, experiments or episodes"
 ) -> None:
-    """Raise ``ValueError`` (with the estimate) if ``nbytes`` exceed the available memory."""
+    """Raise :class:`~skillpaper.config.SettingError` (a ``ValueError``, with the estimate)
+    if ``nbytes`` exceed the available memory."""
     free = available_memory()
     if free is not None and nbytes > free:
-        raise ValueError(
+        raise SettingError(
             f"{what} needs about {_gib(nbytes)} of memory, more than the {_gib(free)} "
             f"available; {hint}"
         )

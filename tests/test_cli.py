@@ -6,6 +6,7 @@ tests never read or write the repository's cache.
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import subprocess
@@ -119,6 +120,8 @@ def test_bad_set_exit_code_in_a_subprocess(tmp_path):
         ["nosuchcommand"],
         ["run", "--out", "results.txt", *TINY],
         ["figure", "99"],
+        ["figure", "5"],  # the paper's Fig. 5 has no drawing function yet
+        ["figure", "10", "--trial", "1"],  # Fig. 10 draws no single trial
     ],
 )
 def test_bad_arguments_exit_2(capsys, argv):
@@ -209,7 +212,7 @@ def test_reproduce_interrupted_leaves_no_files(capsys, tmp_path, monkeypatch):
 
     monkeypatch.setattr(cli, "_draw", interrupted)
     assert cli.main(["reproduce", "--scale", "smoke", "--out", str(out), "--quiet"]) == 130
-    assert calls == [9]
+    assert calls == ["9"]
     assert "interrupted" in capsys.readouterr().err
     assert not out.exists()  # created by the command, removed again: nothing partial
 
@@ -233,19 +236,67 @@ def test_figure_from_results(tmp_path, number, suffix):
     assert [p.name for p in tmp_path.iterdir()] == [out.name]
 
 
-@pytest.mark.parametrize("number", [3, 4, 5, 6, 7, 8])
-def test_other_figures_drawn_or_reported(capsys, tmp_path, number):
+@pytest.mark.parametrize("number", [n for n, e in cli.FIGURES.items() if not e.needs_results])
+def test_figures_without_a_run_are_drawn(tmp_path, number):
     out = tmp_path / "f.png"
-    rc = cli.main(["figure", str(number), "--scale", "smoke", "--out", str(out), "--quiet"])
-    if number in cli.available_figures():
-        assert rc == 0 and out.read_bytes()[:8] == PNG
-    else:
-        assert rc == 2 and not out.exists()
-        assert f"figure {number} is not available" in one_line_error(capsys)
+    assert cli.main(["figure", number, "--scale", "smoke", "--out", str(out), "--quiet"]) == 0
+    assert out.read_bytes()[:8] == PNG
+
+
+# --- the figure registry -----------------------------------------------------------------
+def test_every_registered_figure_has_its_drawing_function():
+    import importlib
+
+    for number, entry in cli.FIGURES.items():
+        assert number == entry.number and number.isdigit()
+        module = importlib.import_module(entry.module)
+        func = getattr(module, entry.function, None)
+        assert callable(func), f"Fig. {number}: {entry.module}.{entry.function} does not exist"
+        assert entry.load() is func
+        assert entry.description and "\n" not in entry.description
+        # the registry's word, checked against the function it names
+        params = list(inspect.signature(func).parameters)
+        assert (params[:1] == ["results"]) == entry.needs_results, number
+        if entry.trial is not None:  # the keyword --trial's value is passed as
+            assert ("skill" if entry.trial == "skill" else "trial") in params, number
+    assert set(cli.REPRODUCE_FIGURES) <= {n for n, e in cli.FIGURES.items() if e.needs_results}
+    assert cli.available_figures() == list(cli.FIGURES)
+
+
+def test_a_listed_figure_without_a_function_is_caught(monkeypatch):
+    """The check above fails for a row naming a function that does not exist (the old
+    registry listed a Fig. 5 that nothing draws)."""
+    missing = cli.FigureEntry("5", "skillpaper.figures", "figure_5", False, None, "missing")
+    monkeypatch.setitem(cli.FIGURES, "5", missing)
+    with pytest.raises(AssertionError, match="Fig. 5: skillpaper.figures.figure_5"):
+        test_every_registered_figure_has_its_drawing_function()
+    with pytest.raises(AttributeError):
+        missing.load()
+
+
+def test_figure_help_lists_exactly_the_registered_figures(capsys):
+    assert cli.main(["figure", "--help"]) == 0
+    out = capsys.readouterr().out
+    listed = [line.split()[0] for line in out.split("figures:\n", 1)[1].splitlines() if line]
+    assert listed == list(cli.FIGURES)
+    for entry in cli.FIGURES.values():
+        assert entry.description in out
+    assert cli.main(["figure", "5", "--quiet"]) == 2
+    err = one_line_error(capsys)
+    assert "invalid choice: '5'" in err and all(f"'{n}'" in err for n in cli.FIGURES)
+
+
+def test_a_bad_registry_row_is_refused():
+    with pytest.raises(ValueError, match="trial"):
+        cli.FigureEntry("6", "skillpaper.figures", "figure_6", False, "results", "x")
+    with pytest.raises(ValueError, match="trial"):
+        cli.FigureEntry("9", "skillpaper.curves", "figure_9", True, "skill", "x")
+    with pytest.raises(ValueError, match="trial"):
+        cli.FigureEntry("6", "skillpaper.figures", "figure_6", False, "trail", "x")
 
 
 def test_figure_of_a_chosen_trial():
-    fig = cli._draw(6, lambda: None, seed=1, trial=2)
+    fig = cli._draw("6", lambda: None, seed=1, trial=2)
     assert "trial 2" in fig.axes[0].get_title()
 
 
@@ -268,3 +319,82 @@ def test_console_script_entry_point():
     from skillpaper.__main__ import main
 
     assert main is cli.main
+
+
+# --- ValueError -> exit 2 only for the user's own input ----------------------------------
+def _bug(*args, **kwargs):
+    raise ValueError("a fault inside skillpaper")
+
+
+def test_a_value_error_inside_a_figure_is_not_a_usage_error(monkeypatch, tmp_path):
+    import skillpaper.figures
+
+    monkeypatch.setattr(skillpaper.figures, "figure_3", _bug)
+    out = tmp_path / "f.png"
+    with pytest.raises(ValueError, match="a fault inside skillpaper"):
+        cli.main(["figure", "3", "--out", str(out), "--quiet"])
+    assert not out.exists()
+
+
+def test_a_value_error_inside_the_protocol_is_not_a_usage_error(monkeypatch, tmp_path):
+    import skillpaper.cache
+
+    monkeypatch.setattr(skillpaper.cache, "run_protocol", _bug)
+    monkeypatch.setattr(cli, "run_protocol", _bug)
+    out = tmp_path / "r.npz"
+    for fresh in ([], ["--fresh"]):
+        with pytest.raises(ValueError, match="a fault inside skillpaper"):
+            cli.main(["run", *TINY, "--seed", "7", "--out", str(out), *fresh])
+    assert not out.exists()
+
+
+def test_a_value_error_inside_skillpaper_exits_1_with_its_traceback(tmp_path):
+    """In a process: the fault's traceback and exit status 1, not a one-line exit 2."""
+    code = (
+        "import sys, skillpaper.figures, skillpaper.cli as cli\n"
+        "def bug(*a, **k):\n"
+        "    raise ValueError('a fault inside skillpaper')\n"
+        "skillpaper.figures.figure_4 = bug\n"
+        "sys.exit(cli.main(['figure', '4', '--quiet', '--out', 'f.png']))\n"
+    )
+    env = dict(os.environ, SKILLPAPER_CACHE=str(tmp_path / "cache"))
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path,
+        timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 1
+    assert "Traceback" in proc.stderr and "ValueError: a fault inside skillpaper" in proc.stderr
+    assert "skillpaper: error" not in proc.stderr
+    assert not (tmp_path / "f.png").exists()
+
+
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["run", "--set", "n_skills=0", "--method", "proposed"], "n_skills must be >= 1"),
+        (["run", "--method", "q_learning", "--set", "room_size=2"], "room_size"),
+        (["figure", "9", "--scale", "smoke", "--trial", "3"], "trials 0..2"),
+        (["run", "--trials", "1000000000", "--scale", "smoke"], "GiB"),
+    ],
+)
+def test_the_users_value_errors_exit_2_before_computing(monkeypatch, capsys, argv, says):
+    def refuse(*args, **kwargs):
+        raise AssertionError("computed before the user's arguments were checked")
+
+    monkeypatch.setattr(cli, "_protocol", refuse)
+    assert cli.main([*argv, "--quiet"]) == 2
+    assert says in one_line_error(capsys)
+
+
+def test_the_users_environment_variable_is_a_usage_error(monkeypatch, capsys):
+    monkeypatch.setenv("SKILLPAPER_SCALE", "huge")
+    assert cli.main(["figure", "10", "--quiet"]) == 2
+    assert "SKILLPAPER_SCALE='huge'" in one_line_error(capsys)
+
+
+def test_a_run_its_settings_cannot_carry_out_exits_2(capsys):
+    """A SettingError found while computing (an acquisition that fails within
+    skill_episodes) is the user's: one line, exit 2."""
+    argv = ["run", *TINY, "--method", "proposed", "--set", "skill_episodes=1", "--fresh"]
+    assert cli.main(argv) == 2
+    assert "skill_episodes=1" in one_line_error(capsys, "skill acquisition failed")

@@ -135,7 +135,9 @@ def acquire_skill(
                 policy=policy,
                 episodes=int(episodes),
             )
-    raise ValueError(
+    from ..config import SettingError  # the settings, not the code, are to change
+
+    raise SettingError(
         f"skill acquisition failed: no acquisition room of skill_room_size="
         f"{config.skill_room_size} was solved within skill_episodes={config.skill_episodes} "
         f"(max_steps={config.max_steps}) in {MAX_ROOM_DRAWS} rooms; raise skill_episodes"
