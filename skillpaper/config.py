@@ -17,7 +17,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
-__all__ = ["PaperConfig", "CHOICES"]
+__all__ = ["PaperConfig", "CHOICES", "SettingError"]
 
 #: Allowed values of every string-valued [choice] field.
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -28,9 +28,11 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "feature_split": ("floor", "ceil"),
     "skill_execution": ("fixed_length", "until_deviation"),
     "cut_short_intrinsic": ("partial", "zero"),
-    "skill_acceptance": ("no_revisit", "shortest"),
+    "skill_acceptance": ("optimal", "no_revisit", "shortest"),
     "option_termination": ("area_or_goal", "area_exit"),
     "skill_source": ("acquired", "random", "other_goal"),
+    "goal_placement": ("fixed", "random"),
+    "feature_form": ("sqrt", "squared"),
 }
 
 
@@ -61,6 +63,21 @@ class PaperConfig:
     ``"exclusive"``: a step earns exactly one of them (goal, else collision, else step).
     SPEC §1 [choice]."""
 
+    start_x: int = 1
+    """x of the test room's initial cell, in 1..room_size. Sec. IV-A [paper]: (1,1). Beyond
+    the paper (SPEC §10) it can move; skills are still acquired from (1,1) to (5,5)."""
+    start_y: int = 1
+    """y of the test room's initial cell, in 1..room_size. Sec. IV-A [paper]: (1,1)."""
+    goal_x: int = 0
+    """x of the destination s_d, in 1..room_size; 0 means room_size (Sec. IV-A [paper]:
+    (15,15) in the 15 x 15 room). SPEC §10."""
+    goal_y: int = 0
+    """y of the destination s_d, in 1..room_size; 0 means room_size. SPEC §10."""
+    goal_placement: str = "fixed"
+    """``"fixed"``: the destination is (goal_x, goal_y); ``"random"``: each trial draws it
+    uniformly from the free cells that the start can reach (other than the start), after its
+    obstacles. Beyond the paper (goal-placement study), SPEC §10."""
+
     # --- 2. Sensors and feature vector ------------------------------------------------
     sensor_range: int = 2
     """Cells each of the four range sensors detects. Sec. IV-A [paper]."""
@@ -81,6 +98,11 @@ class PaperConfig:
     """Where "the half point of the skill" (Sec. IV-A) cuts the T+1 readings of an execution:
     Xi_a = the first floor(T/2) (``"floor"``) or the first T+1-floor(T/2) (``"ceil"``).
     SPEC §3 [choice]."""
+    feature_form: str = "sqrt"
+    """The invariant feature the proposed method compares (M of an execution and M_Lambda of
+    a skill): eq. (1) as printed, a square root (``"sqrt"``), or its square, the quadratic form
+    without the root (``"squared"``): a hypothesis about the magnitudes the paper prints
+    (-70.47, -31.25, -39.85), never a fix. SPEC §3, §10."""
     pinv_rcond: float = 1e-10
     """Eigenvalues below ``pinv_rcond * largest`` count as zero in the pseudo-inverse.
     SPEC §3 [choice]."""
@@ -96,9 +118,11 @@ class PaperConfig:
     skill_episodes: int = 300
     """Q-learning budget per acquisition room before a fresh room is drawn. SPEC §4
     [choice]."""
-    skill_acceptance: str = "no_revisit"
-    """When acquisition stops: the greedy rollout reaches the goal without revisiting a
-    cell (``"no_revisit"``) or along a shortest path (``"shortest"``). SPEC §4 [choice]."""
+    skill_acceptance: str = "optimal"
+    """When acquisition stops: the greedy policy is optimal in every free cell that can reach
+    the goal, checked against the room's BFS distances (``"optimal"``, Sec. IV-A: "optimal
+    policy"); or earlier, at the first greedy rollout that reaches the goal without revisiting
+    a cell (``"no_revisit"``) or along a shortest path (``"shortest"``). SPEC §4 [choice]."""
     skill_source: str = "acquired"
     """Where skills come from: ``"acquired"`` (Sec. IV-A), ``"random"`` (random action
     sequences of the acquired lengths, M_Lambda kept) or ``"other_goal"`` (acquired for the
@@ -110,6 +134,10 @@ class PaperConfig:
     (``"area_or_goal"``), or only on leaving its area (``"area_exit"``). SPEC §5 [choice]."""
     options_share_rooms: bool = True
     """Options are built from the same acquisition rooms as the skills. SPEC §5 [choice]."""
+    option_interruption: bool = True
+    """Interruption of options (Sec. IV-A [paper]: "interruption ... applied"): a running
+    option stops when another choice is worth more. False runs every option to its
+    termination (an ablation beyond the paper, SPEC §10)."""
 
     # --- 6. Proposed method ----------------------------------------------------------
     beta: float = 0.5
@@ -180,11 +208,13 @@ class PaperConfig:
             raise ValueError(f"pinv_rcond={self.pinv_rcond!r} must be in (0, 1)")
         _positive_int("n_skills", self.n_skills, minimum=0)
         _positive_int("skill_room_size", self.skill_room_size, minimum=3)
-        if 3 * self.skill_room_size != self.room_size and self.n_skills > 0:
-            # Fig. 8: the test room is cut into nine areas of the acquisition room's size.
+        if self.room_size % self.skill_room_size != 0 and self.n_skills > 0:
+            # Fig. 8: the test room is cut into areas of the acquisition room's size (nine in
+            # the paper's 15 x 15 room; (room_size / skill_room_size)^2 in larger rooms).
             raise ValueError(
-                f"skill_room_size={self.skill_room_size} must be room_size/3 "
-                f"(= {self.room_size / 3:g}) so that the room splits into nine areas (Fig. 8)"
+                f"skill_room_size={self.skill_room_size} must divide room_size="
+                f"{self.room_size} so that the room splits into areas of the acquisition "
+                f"room's size (Fig. 8: nine areas of 5 x 5 in the 15 x 15 room)"
             )
         _count(
             "skill_room_obstacles",
@@ -226,6 +256,7 @@ class PaperConfig:
                     f"acquisition room of skill_room_size={self.skill_room_size} needs at "
                     f"least {least} steps from start to goal (or set n_skills=0)"
                 )
+        self._check_start_goal()
 
     def _check_schedule(self, field_name: str, count: int) -> None:
         """tau = tau0 exp(-e / tau_decay) must stay > 0 over the ``count`` episodes (a
@@ -245,6 +276,36 @@ class PaperConfig:
                 f"tau0 * exp(-e / tau_decay) underflows to 0 at episode {low}, within "
                 f"{field_name}={count}; raise tau_decay or lower {field_name}"
             )
+
+    def _check_start_goal(self) -> None:
+        n = self.room_size
+        for name in ("start_x", "start_y"):
+            if not 1 <= getattr(self, name) <= n:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be in [1, {n}] (room_size)")
+        for name in ("goal_x", "goal_y"):
+            if not 0 <= getattr(self, name) <= n:
+                raise ValueError(
+                    f"{name}={getattr(self, name)!r} must be in [1, {n}] (room_size), or 0 for "
+                    f"room_size"
+                )
+        if self.goal_placement == "fixed" and self.start == self.goal:
+            raise ValueError(f"the start {self.start} and the goal {self.goal} must differ")
+        if self.goal_placement == "random" and (self.goal_x, self.goal_y) != (0, 0):
+            raise ValueError(
+                f"goal_placement='random' draws the goal; goal_x={self.goal_x} and "
+                f"goal_y={self.goal_y} must be left at 0"
+            )
+
+    @property
+    def start(self) -> tuple[int, int]:
+        """The test room's initial cell (x, y)."""
+        return (int(self.start_x), int(self.start_y))
+
+    @property
+    def goal(self) -> tuple[int, int]:
+        """The destination (x, y) under ``goal_placement="fixed"`` (0 read as room_size)."""
+        n = self.room_size
+        return (int(self.goal_x) or n, int(self.goal_y) or n)
 
     # ------------------------------------------------------------------------------
     def replace(self, **changes) -> PaperConfig:
@@ -352,3 +413,11 @@ def _count(name: str, value: int, eligible: int, size_field: str) -> None:
 def _finite(name: str, value: float) -> None:
     if not math.isfinite(value):
         raise ValueError(f"{name}={value!r} must be a finite number")
+
+
+class SettingError(ValueError):
+    """A run that its settings cannot carry out, found only while running: a skill
+    acquisition that fails within ``skill_episodes``, a run too large for the memory. The
+    user's settings, not a fault of skillpaper, are to change; the command line reports it
+    in one line with exit status 2. A subclass of ``ValueError``, so ``except ValueError``
+    still catches it."""

@@ -24,7 +24,7 @@ def test_defaults_are_the_papers_values():
     assert c.n_obstacles == 30 and c.skill_room_size == 5
     assert c.reward_rule == "additive" and c.singular_handling == "pinv"
     assert c.odometer_origin == "episode_start" and c.odometer_metric == "euclidean"
-    assert c.skill_acceptance == "no_revisit" and c.option_termination == "area_or_goal"
+    assert c.skill_acceptance == "optimal" and c.option_termination == "area_or_goal"
     assert c.tau_episode_origin == 0
 
 
@@ -112,7 +112,7 @@ BAD = [
     ("room_size", 2, r"room_size=2 must be an integer >= 3"),
     ("sensor_range", 0, r"sensor_range=0 must be an integer >= 1"),
     ("skill_room_size", 2, r"skill_room_size=2 must be an integer >= 3"),
-    ("skill_room_size", 4, r"skill_room_size=4 must be room_size/3"),
+    ("skill_room_size", 4, r"skill_room_size=4 must divide room_size=15"),
     # wrong types
     ("room_size", 15.0, r"room_size=15\.0 must be of type int"),
     ("room_size", True, r"room_size=True must be of type int"),
