@@ -910,11 +910,11 @@ def figure_1_schematic(config=None):
         offset=(0.35, -0.1),
     )  # fmt: skip
     _arrow(ax, (7.7, 5.9), (7.7, 3.9), "$M_\\Lambda$, $T_\\Lambda$")
-    _arrow(ax, (4.4, 3.3), (5.8, 3.3), "$\\max Q(s'', \\cdot)$", offset=(0, 0.35))
+    _arrow(ax, (4.4, 3.3), (5.8, 3.3), "max $Q$ where\nthe skill ends", offset=(0, 0.5))
     _arrow(ax, (0.7, 6.5), (0.7, 1.2))
     _arrow(ax, (1.0, 6.5), (0.7, 6.5), style="-")
     ax.text(0.5, 4.7, "action $a$", rotation=90, ha="center", va="center", fontsize=10)
-    _arrow(ax, (2.7, 1.2), (2.7, 2.7), "$r^{ext}$, $s'$")
+    _arrow(ax, (2.7, 1.2), (2.7, 2.7), "$r^{ext}$, next state")
     _arrow(
         ax, (7.7, 1.2), (7.7, 2.7),
         f"$r^{{int}}$ (eq. (7), $\\rho$ = {cfg.rho:g}), $R_\\Lambda$ (eq. (6))",
