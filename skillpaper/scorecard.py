@@ -31,8 +31,9 @@ Rows (the functions that make them, each row with a stable ``key``)
                               isotropically; the proposed method explores less, selectively.
     :func:`ill_fitting_rows`  Sec. IV-B: ill-fitting skills still help.
 
-Findings (:data:`FINDINGS`) are what the ablation and sensitivity chapters find that the paper
-does not say; each is a function registered with :func:`finding` that returns its sentence
+Findings (:data:`FINDINGS`) are what Main results, the ablation, sensitivity and stress-test
+chapters find that the paper does not say (the stress tests' runs are those of
+:mod:`skillpaper.stress`, read from the cache the chapter fills); each is a function registered with :func:`finding` that returns its sentence
 and its number, so a chapter that adds one adds one function.
 
 :func:`book_verdict` computes all of it once for a build (scale and seed) and
@@ -986,6 +987,161 @@ def _robust(runs: BookRuns):
         f" (fails: {', '.join(fails)})" if fails else ""
     )
     return text, f"{n} of {total} variants"
+
+
+@finding("acceptance_options", "Acquisition stopped early costs the option framework, not the "
+         "proposed method", "sensitivity")  # fmt: skip
+def _acceptance(runs: BookRuns):
+    s = runs.sweep("sensitivity")
+    order = s.ordering("mean_steps").set_index("label")
+    early, base = order.loc["skill_acceptance=no_revisit"], order.loc["base"]
+    cost = float(early["options"] - base["options"])
+    text = (
+        f"when acquisition stops at the first greedy rollout that reaches the goal without "
+        f"revisiting a cell, the options need {early['options']:.1f} mean steps against "
+        f"{base['options']:.1f} with optimal policies ({cost:+.1f}); the proposed method "
+        f"{early['proposed']:.1f} against {base['proposed']:.1f}"
+    )
+    return text, f"{cost:+.1f} steps (options)"
+
+
+@finding("improvement_certain", "The faster method of every pair wins in every trial "
+         "(probability of improvement)", "main_results", "sec-robust-statistics")  # fmt: skip
+def _improvement(runs: BookRuns):
+    from .stats import improvement_table
+
+    t = improvement_table(runs.results)
+    paired, mw = float(t["paired"].min()), float(t["mann_whitney"].min())
+    text = (
+        f"in each of the {len(t)} pairs the faster method of the paper's order beats the other "
+        f"in a share of at least {paired:.2f} of the trials (paired) and with probability at "
+        f"least {mw:.2f} over all pairs of trials (Mann-Whitney)"
+    )
+    return text, f"P ≥ {min(paired, mw):.2f}"
+
+
+def _stress_means(res, method: str) -> np.ndarray:
+    """A method's mean steps per trial (over experiments and episodes)."""
+    return res.trial_curves("steps")[res.index(method)].mean(axis=-1)
+
+
+@finding("macro_gap", "Skills as macro-actions close most of the gap, the proposed method "
+         "still wins", "stress_tests", "sec-macro-actions")  # fmt: skip
+def _macro(runs: BookRuns):
+    from .cache import cached_protocol
+
+    r = runs.results
+    macro = cached_protocol(methods=("macro_actions",), scale=runs.scale, seed=runs.seed)
+    q, p = _mean_steps(r, "q_learning"), _mean_steps(r, "proposed")
+    m = _mean_steps(macro, "macro_actions")
+    gap = 100 * (q - m) / (q - p)
+    pv = paired_t(_stress_means(macro, "macro_actions"), _stress_means(r, "proposed"))[1]
+    text = (
+        f"with the trial's skills as open-loop macro-actions (SMDP Q-learning) the agent needs "
+        f"{m:.1f} mean steps against Q-learning's {q:.1f} and the proposed method's {p:.1f} "
+        f"({_fmt_p(pv)} against the proposed method): the proposed method "
+        f"{'still wins' if p < m else 'does not win'}"
+    )
+    return text, f"{gap:.0f} % of the gap"
+
+
+@finding("no_interruption", "Options without interruption are worse than Q-learning",
+         "stress_tests", "sec-macro-actions")  # fmt: skip
+def _no_interruption(runs: BookRuns):
+    from .cache import cached_protocol
+    from .stress import NO_INTERRUPTION
+
+    r = runs.results
+    noint = cached_protocol(
+        r.config.replace(**NO_INTERRUPTION), ("options",), runs.scale, seed=runs.seed
+    )
+    n, o, q = _mean_steps(noint, "options"), _mean_steps(r, "options"), _mean_steps(r, "q_learning")
+    pv = paired_t(_stress_means(noint, "options"), _stress_means(r, "q_learning"))[1]
+    text = (
+        f"an option that always runs until its area ends or its local goal is reached needs "
+        f"{n:.1f} mean steps, against {o:.1f} with interruption and {q:.1f} for Q-learning "
+        f"({'worse than' if n > q else 'not worse than'} Q-learning, {_fmt_p(pv)})"
+    )
+    return text, f"{n:.1f} vs {q:.1f} steps"
+
+
+#: Angle (degrees) between the skills' direction and the goal's from which the goal-placement
+#: finding counts a goal as off the skills' direction.
+OFF_ANGLE = 45.0
+
+
+@finding("goal_off_skills", "The proposed method fails when the goal lies 45° or more off "
+         "the skills' direction", "stress_tests", "sec-goal-placement")  # fmt: skip
+def _goal_off(runs: BookRuns):
+    from .cache import cached_protocol
+    from .stress import GOAL_PLACEMENTS, LEARNERS4, goal_angle
+
+    r = runs.results
+    off, near = [], []
+    for changes in GOAL_PLACEMENTS.values():
+        if changes.get("goal_placement", "fixed") != "fixed":
+            continue  # a random goal has no one angle
+        cfg = r.config.replace(**changes)
+        res = r if not changes else cached_protocol(cfg, LEARNERS4, runs.scale, seed=runs.seed)
+        slower = _mean_steps(res, "proposed") > _mean_steps(res, "q_learning")
+        (off if goal_angle(cfg, cfg.start, cfg.goal) >= OFF_ANGLE else near).append(slower)
+    text = (
+        f"with the paper's skills (acquired towards the upper right) and the test goal moved, "
+        f"the proposed method needs more mean steps than Q-learning for {sum(off)} of the "
+        f"{len(off)} fixed goals {OFF_ANGLE:.0f}° or more off the skills' direction and for "
+        f"{sum(near)} of the {len(near)} nearer ones"
+    )
+    return text, f"slower at {sum(off)} of {len(off)} goals ≥ {OFF_ANGLE:.0f}°"
+
+
+@finding("squared_feature", "If the paper squared eq. (1), as its printed magnitudes suggest, "
+         "its conclusion would not change", "stress_tests", "sec-printed-magnitude")  # fmt: skip
+def _squared(runs: BookRuns):
+    from .cache import cached_protocol
+
+    r = runs.results
+    sq = cached_protocol(
+        r.config.replace(feature_form="squared"), ("proposed",), runs.scale, seed=runs.seed
+    )
+    s, p = _mean_steps(sq, "proposed"), _mean_steps(r, "proposed")
+    o, q = _mean_steps(r, "options"), _mean_steps(r, "q_learning")
+    rel = 100 * (s - p) / p
+    text = (
+        f"a hypothesis about the paper, not a fix: with M as the quadratic form (no square "
+        f"root) the proposed method needs {s:.1f} mean steps against {p:.1f} with eq. (1) as "
+        f"printed ({rel:+.1f} %), {'still below' if s < min(o, q) else 'not below'} the "
+        f"options' {o:.1f} and Q-learning's {q:.1f}"
+    )
+    return text, f"{rel:+.1f} % mean steps"
+
+
+@finding("room_size", "The advantage grows with the room", "stress_tests", "sec-room-size")
+def _room_size(runs: BookRuns):
+    from .cache import cached_protocol
+    from .stress import LEARNERS4, ROOM_SIDES, size_config, size_scale
+
+    r = runs.results
+    q_over_p, o_over_p = [], []
+    for side in ROOM_SIDES:
+        cfg = size_config(r.config, side)
+        res = (
+            r
+            if side == r.config.room_size
+            else cached_protocol(cfg, LEARNERS4, size_scale(runs.scale, cfg), seed=runs.seed)
+        )
+        sp = res.shortest_path.astype(float)
+        ratio = {m: float((_stress_means(res, m) / sp).mean()) for m in r.methods}
+        q_over_p.append(ratio["q_learning"] / ratio["proposed"])
+        o_over_p.append(ratio["options"] / ratio["proposed"])
+    sides = ", ".join(str(n) for n in ROOM_SIDES)
+    text = (
+        f"in rooms of side {sides} (the paper's obstacle density, episodes scaled with the "
+        f"area), Q-learning's mean steps relative to the shortest path are "
+        + ", ".join(f"{x:.1f}" for x in q_over_p)
+        + " times the proposed method's, the options' "
+        + ", ".join(f"{x:.1f}" for x in o_over_p)
+    )
+    return text, "Q-learning / proposed " + " → ".join(f"{x:.1f}" for x in q_over_p)
 
 
 def findings_table(runs: BookRuns, findings: Iterable[Finding] | None = None) -> pd.DataFrame:

@@ -6,6 +6,8 @@ settings give the same cached runs:
 - :data:`GOAL_PLACEMENTS`: where the test goal (and, once, the start) moves, the skills kept;
 - :func:`size_config`: a room of another side at the paper's obstacle density, with the
   episodes, the temperature schedule and the step limit scaled;
+- :data:`NO_INTERRUPTION`: the option framework without interruption;
+- :func:`goal_angle`: the angle between the skills' direction and the goal's;
 - :func:`headline`: the few numbers the discussion states, computed from those runs.
 """
 
@@ -19,7 +21,17 @@ from .cache import cached_protocol
 from .config import PaperConfig
 from .scale import Scale, current_scale
 
-__all__ = ["LEARNERS4", "GOAL_PLACEMENTS", "ROOM_SIDES", "size_config", "size_scale", "headline"]
+__all__ = [
+    "LEARNERS4",
+    "GOAL_PLACEMENTS",
+    "NO_INTERRUPTION",
+    "ROOM_SIDES",
+    "skill_displacement",
+    "goal_angle",
+    "size_config",
+    "size_scale",
+    "headline",
+]
 
 #: The paper's three learners and the skills as macro-actions.
 LEARNERS4 = ("q_learning", "options", "proposed", "macro_actions")
@@ -37,6 +49,36 @@ GOAL_PLACEMENTS = {
     "random free cell per trial": {"goal_placement": "random"},
     "swapped: start (15,15), goal (1,1)": {"start_x": 15, "start_y": 15, "goal_x": 1, "goal_y": 1},
 }
+
+#: The option framework without interruption (the chapter's run of ``("options",)``).
+NO_INTERRUPTION = {"option_interruption": False}
+
+
+def skill_displacement(config: PaperConfig) -> tuple[int, int]:
+    """The net displacement (x right, y up) of every acquired skill: a skill is an optimal
+    path of the acquisition room from (1,1) to (skill_room_size, skill_room_size) (Sec.
+    IV-A), so it moves by skill_room_size - 1 in x and in y whatever its order of steps (a
+    test checks it against the skills of :func:`skillpaper.prepare_trial`)."""
+    if config.skill_source != "acquired":
+        raise ValueError(
+            f"skill_displacement: skill_source={config.skill_source!r}; only 'acquired' "
+            "skills have a fixed displacement"
+        )
+    d = config.skill_room_size - 1
+    return d, d
+
+
+def goal_angle(config: PaperConfig, start, goal) -> float:
+    """Angle in degrees between the skills' displacement (:func:`skill_displacement`) and
+    the direction from ``start`` to ``goal`` (cells (x, y)): 0 when the skills point at the
+    goal, 180 when they point away."""
+    u = np.asarray(skill_displacement(config), dtype=float)
+    v = np.subtract(goal, start).astype(float)
+    if not v.any():
+        raise ValueError(f"goal_angle: start {start} and goal {goal} are the same cell")
+    c = float(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)))
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
 
 #: Sides of the room-size study.
 ROOM_SIDES = (15, 25, 35)

@@ -54,7 +54,7 @@ META_TYPES = {
 
 def check_header(header, where: str) -> None:
     """Raise ``ValueError`` unless ``header`` has the keys and types of a results header."""
-    from .engine.protocol import METHODS
+    from .engine.protocol import LEARNERS
 
     if not isinstance(header, dict):
         raise ValueError(f"{where}: the header is a {type(header).__name__}, not an object")
@@ -67,11 +67,11 @@ def check_header(header, where: str) -> None:
     if (
         not isinstance(methods, list)
         or not methods
-        or not all(isinstance(m, str) and m in METHODS for m in methods)
+        or not all(isinstance(m, str) and m in LEARNERS for m in methods)
         or len(set(methods)) != len(methods)
     ):
         raise ValueError(
-            f"{where}: the header's methods {methods!r} are not distinct names from {METHODS}"
+            f"{where}: the header's methods {methods!r} are not distinct names from {LEARNERS}"
         )
     if not _is_int(header["seed"]) or header["seed"] < 0:
         raise ValueError(f"{where}: the header's seed {header['seed']!r} is not an integer >= 0")

@@ -291,3 +291,24 @@ def test_a_finding_is_one_registered_function():
             sc.finding("other", "bad", "nowhere")
     finally:
         sc.FINDINGS[:] = before
+
+
+# --- a finding follows its input -------------------------------------------------------
+
+
+class _Runs:
+    def __init__(self, results):
+        self.results = results
+
+
+def _compute(key, runs):
+    return next(f for f in sc.FINDINGS if f.key == key).compute(runs)
+
+
+def test_improvement_finding_follows_its_input():
+    levels = paper_order(noise=1)
+    text, number = _compute("improvement_certain", _Runs(make_results(levels)))
+    assert number == "P ≥ 1.00"
+    levels[2, 0] = 200  # one trial in which the proposed method is the slowest
+    text, number = _compute("improvement_certain", _Runs(make_results(levels)))
+    assert number != "P ≥ 1.00" and "0.88" in text  # 7 of 8 trials

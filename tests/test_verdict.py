@@ -138,3 +138,73 @@ def test_every_spec_item_the_book_cites_has_a_section():
         cited |= set(re.findall(r"<spec-(\d+)>", path.read_text()))
     assert cited and cited <= labels
     assert labels == {str(n) for n in I.SECTIONS}
+
+
+# --- the findings table ------------------------------------------------------------------
+def test_every_finding_has_a_number_and_a_link_to_its_chapter(verdict):
+    from skillpaper.presentation import LINKED_CHAPTERS
+
+    table = verdict.findings
+    assert list(table["key"]) == [f.key for f in sc.FINDINGS] and table["key"].is_unique
+    for r in table.itertuples(index=False):
+        assert re.search(r"\d", r.number), (r.key, r.number)
+        assert r.chapter in LINKED_CHAPTERS, r.key
+        if isinstance(r.anchor, str):  # the label the row links to is defined in its chapter
+            page = "".join(_source(c) for c in _cells(BOOK / f"{r.chapter}.ipynb"))
+            assert f"({r.anchor})=" in page, (r.key, r.anchor)
+    md = sc.findings_markdown(table)
+    for key in ("macro_gap", "no_interruption", "goal_off_skills", "squared_feature",
+                "room_size"):  # fmt: skip
+        anchor = table.set_index("key").loc[key, "anchor"]
+        assert f"<{anchor}>`" in md, key
+    for key in ("acceptance_options", "improvement_certain"):
+        assert key in set(table["key"])
+
+
+def test_stress_findings_quote_the_stress_runs(verdict):
+    """The stress-test rows read the runs of skillpaper.stress (the chapter's)."""
+    from skillpaper import stress
+
+    head = stress.headline("smoke")
+    row = verdict.findings.set_index("key")
+    gap = (
+        100 * (head["q_learning"] - head["macro_actions"]) / (head["q_learning"] - head["proposed"])
+    )
+    assert row.loc["macro_gap", "number"] == f"{gap:.0f} % of the gap"
+    rel = 100 * (head["squared"] - head["proposed"]) / head["proposed"]
+    assert row.loc["squared_feature", "number"] == f"{rel:+.1f} % mean steps"
+    assert "a hypothesis about the paper" in row.loc["squared_feature", "we_find"]
+    big = f"{head['ratio_big_q_learning'] / head['ratio_big_proposed']:.1f}"
+    assert row.loc["room_size", "number"].endswith(big)
+
+
+def test_skill_displacement_is_that_of_the_acquired_skills():
+    import numpy as np
+
+    from skillpaper import prepare_trial, stress
+
+    cfg = PaperConfig()
+    moves = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)])  # UP, RIGHT, DOWN, LEFT
+    for sk in prepare_trial(cfg, seed=0, trial=0).skills:
+        assert tuple(moves[sk.actions].sum(axis=0)) == stress.skill_displacement(cfg)
+    assert stress.goal_angle(cfg, (1, 1), (15, 15)) == pytest.approx(0.0, abs=1e-6)
+    assert stress.goal_angle(cfg, (1, 1), (15, 1)) == pytest.approx(45.0)
+    assert stress.goal_angle(cfg, (15, 15), (1, 1)) == pytest.approx(180.0)
+    with pytest.raises(ValueError, match="same cell"):
+        stress.goal_angle(cfg, (3, 3), (3, 3))
+    with pytest.raises(ValueError, match="skill_source"):
+        stress.skill_displacement(cfg.replace(skill_source="random"))
+
+
+def test_a_run_with_macro_actions_is_read_back_from_the_cache(tmp_path):
+    """The cache keeps the stress tests' runs of four learners (read back, not recomputed)."""
+    import warnings
+
+    from skillpaper.cache import cached_protocol
+
+    kw = dict(methods=("q_learning", "macro_actions"), scale="smoke", trials=2, experiments=1)
+    first = cached_protocol(directory=tmp_path, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        again = cached_protocol(directory=tmp_path, **kw)
+    assert again.methods == first.methods and (again.steps == first.steps).all()
