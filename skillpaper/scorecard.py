@@ -73,6 +73,7 @@ from .stats import (
     intrinsic_windows,
     paired_t,
     paired_tests,
+    probability_of_improvement,
     trial_statistic,
 )
 
@@ -94,6 +95,7 @@ __all__ = [
     "feature_rows",
     "skill_rows",
     "pair_rows",
+    "pair_improvement",
     "convergence_rows",
     "intrinsic_rows",
     "exploration_rows",
@@ -358,13 +360,26 @@ PAIRS = (
 )
 
 
+def pair_improvement(results, fast: str, slow: str, which: str = "all") -> float:
+    """The paired probability of improvement of ``fast`` over ``slow`` on
+    :func:`skillpaper.stats.trial_statistic` ``which``: the share of trials in which ``fast``
+    needs fewer steps (ties one half; :func:`skillpaper.stats.probability_of_improvement`,
+    the ``paired`` column of :func:`skillpaper.stats.improvement_table`)."""
+    values = trial_statistic(results, which)
+    return probability_of_improvement(
+        values[results.index(fast)], values[results.index(slow)], paired=True
+    )
+
+
 def pair_rows(results, which: str = "all", threshold: float = PAPER_P) -> list[dict]:
     """One row per pair of methods for the order of Figs. 9-10 together with "the
     significant difference was found between every two methods (p < 0.001)" (Sec. IV-B).
 
     The statistic is :func:`skillpaper.stats.trial_statistic` ``which`` (default: a trial's
     mean steps over all episodes, SPEC §8 [choice]); the test is the paired t-test over
-    trials of :func:`skillpaper.stats.paired_tests`. Each t-test appears once. Mark:
+    trials of :func:`skillpaper.stats.paired_tests`. Each t-test appears once, with the
+    robust statistic of the main results beside it (:func:`pair_improvement`, the paired
+    probability of improvement; it does not enter the mark). Mark:
     reproduced if the faster method of the paper's order needs fewer steps and p <
     ``threshold`` (the paper's 0.001); partly if it needs fewer steps with a larger p; not
     reproduced if it does not need fewer steps. That the proposed method is faster than both
@@ -375,6 +390,7 @@ def pair_rows(results, which: str = "all", threshold: float = PAPER_P) -> list[d
     rows = []
     for fast, slow, key in PAIRS:
         m_fast, m_slow, p, r = _pair(tests, fast, slow)
+        poi = pair_improvement(results, fast, slow, which)
         holds = m_fast < m_slow
         mark = REPRODUCED if holds and p < threshold else PARTLY if holds else NOT_REPRODUCED
         reading = "the direction is read from Figs. 9-10" if fast == "options" else ""
@@ -385,7 +401,8 @@ def pair_rows(results, which: str = "all", threshold: float = PAPER_P) -> list[d
                 "Sec. IV-B, Figs. 9-10",
                 f"{_NAMES[fast]} below {_NAMES[slow]} in Figs. 9-10; paired t-test p < 0.001",
                 f"mean steps per episode {m_fast:.1f} vs {m_slow:.1f}; t({int(r['df'])}) = "
-                f"{abs(float(r['t'])):.1f}, {_fmt_p(p)}",
+                f"{abs(float(r['t'])):.1f}, {_fmt_p(p)}; {_NAMES[fast]} better in a share "
+                f"{poi:.2f} of the trials (paired probability of improvement)",
                 mark,
                 "main_results",
                 reading="the test's unit and statistic are ours (SPEC §8)"
@@ -1193,6 +1210,7 @@ def _facts(runs: BookRuns, card: pd.DataFrame) -> dict[str, Fact]:
     for fast, slow, key in PAIRS:
         p = _pair(tests, fast, slow)[2]
         put(f"p_{key}", _fmt_p(p))
+        put(f"poi_{key}", pair_improvement(r, fast, slow), "{:.2f}")
     tr = intrinsic_trend(r)
     put("rint_early", tr["early"], "{:.3f}")
     put("rint_late", tr["late"], "{:.3f}")

@@ -312,3 +312,13 @@ def test_improvement_finding_follows_its_input():
     levels[2, 0] = 200  # one trial in which the proposed method is the slowest
     text, number = _compute("improvement_certain", _Runs(make_results(levels)))
     assert number != "P ≥ 1.00" and "0.88" in text  # 7 of 8 trials
+
+
+def test_pair_rows_show_the_probability_of_improvement_beside_the_t_test():
+    levels = paper_order(noise=1)
+    rows = {r["key"]: r for r in sc.pair_rows(make_results(levels))}
+    assert "share 1.00 of the trials" in rows["proposed_vs_options"]["we_find"]
+    levels[2, :2] = 90  # the proposed method slower than the options in 2 of 8 trials
+    rows = {r["key"]: r for r in sc.pair_rows(make_results(levels))}
+    assert "share 0.75 of the trials" in rows["proposed_vs_options"]["we_find"]
+    assert sc.pair_improvement(make_results(levels), "proposed", "options") == 0.75

@@ -66,6 +66,7 @@ def test_scorecard_rows_quote_the_shared_numbers(verdict):
     assert f["rint_late"] in card.loc["intrinsic_rises", "we_find"]
     for _, _, key in sc.PAIRS:
         assert f[f"p_{key}"] in card.loc[key, "we_find"], key
+        assert f"share {f[f'poi_{key}']} of the trials" in card.loc[key, "we_find"], key
     for m in ("q_learning", "options", "proposed"):
         assert f"{f[f'pairs_{m}']}" in card.loc["explores_less", "we_find"] or m == "q_learning"
     assert f["pairs_q_learning"] in card.loc["q_exhaustive", "we_find"]
