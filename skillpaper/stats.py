@@ -41,7 +41,6 @@ __all__ = [
     "summary_table",
     "intrinsic_windows",
     "intrinsic_slopes",
-    "plateau_episode",
     "format_p",
     "format_p_value",
     "claim_checks",
@@ -362,23 +361,6 @@ def intrinsic_windows(results: Results, fraction: float = 1 / 6) -> tuple[np.nda
     curve = results.trial_curves("intrinsic")[results.index("proposed")]
     width = max(1, int(round(results.episodes * fraction)))
     return _nanmean(curve[:, :width], 1), _nanmean(curve[:, -width:], 1), width
-
-
-def plateau_episode(
-    curve: np.ndarray, fraction: float = 0.9, window: int = CONVERGENCE_WINDOW
-) -> int:
-    """Where a rising curve ``curve[episode]`` levels off: the first episode ``e`` at which
-    its ``window``-episode moving average (episodes ``e .. e + window - 1``) has covered
-    ``fraction`` of the rise from its first to its highest moving-average value.
-
-    Used to place the onset of Fig. 11's stagnation ("from around 200 episode", Sec. IV-B)
-    on the mean-over-trials curve; NaN episodes are skipped inside a window."""
-    curve = np.asarray(curve, dtype=np.float64)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        moving = np.nanmean(np.lib.stride_tricks.sliding_window_view(curve, window), axis=-1)
-    start, top = moving[0], np.nanmax(moving)
-    return int(np.argmax(moving >= start + fraction * (top - start)))
 
 
 def _slope(y: np.ndarray) -> float:

@@ -21,7 +21,6 @@ from skillpaper.stats import (
     convergence_episode,
     format_p,
     paired_tests,
-    plateau_episode,
     summary_table,
     trial_statistic,
 )
@@ -271,12 +270,6 @@ def test_format_p():
     assert format_p(1.23e-5) == "p = 1.2e-05"
     assert format_p(0.1234) == "p = 0.123"
     assert format_p(float("nan")) == "p = n/a"
-
-
-def test_plateau_episode():
-    curve = np.concatenate([np.linspace(0, 1, 101), np.ones(100)])  # rise ends at episode 100
-    e = plateau_episode(curve, fraction=0.9, window=1)
-    assert e == 90
 
 
 # --- figures -----------------------------------------------------------------------------
