@@ -1006,8 +1006,8 @@ def _robust(runs: BookRuns):
     return text, f"{n} of {total} variants"
 
 
-@finding("acceptance_options", "Acquisition stopped early costs the option framework, not the "
-         "proposed method", "sensitivity")  # fmt: skip
+@finding("acceptance_options", "Acquisition stopped early costs the option framework",
+         "sensitivity")  # fmt: skip
 def _acceptance(runs: BookRuns):
     s = runs.sweep("sensitivity")
     order = s.ordering("mean_steps").set_index("label")
@@ -1150,6 +1150,8 @@ def _room_size(runs: BookRuns):
         ratio = {m: float((_stress_means(res, m) / sp).mean()) for m in r.methods}
         q_over_p.append(ratio["q_learning"] / ratio["proposed"])
         o_over_p.append(ratio["options"] / ratio["proposed"])
+    # the chapter's rule: both ratios rise from each side to the next
+    grows = bool(np.all(np.diff(q_over_p) > 0) and np.all(np.diff(o_over_p) > 0))
     sides = ", ".join(str(n) for n in ROOM_SIDES)
     text = (
         f"in rooms of side {sides} (the paper's obstacle density, episodes scaled with the "
@@ -1157,6 +1159,9 @@ def _room_size(runs: BookRuns):
         + ", ".join(f"{x:.1f}" for x in q_over_p)
         + " times the proposed method's, the options' "
         + ", ".join(f"{x:.1f}" for x in o_over_p)
+        + ": the advantage "
+        + ("grows" if grows else "does not grow steadily")
+        + " with the room"
     )
     return text, "Q-learning / proposed " + " → ".join(f"{x:.1f}" for x in q_over_p)
 
