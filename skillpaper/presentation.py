@@ -102,7 +102,7 @@ def _chapter_link(stem: str, linked: Iterable[str], anchor: str | None = None) -
     title = CHAPTERS[stem]
     if stem not in set(linked):
         return title
-    if anchor:
+    if isinstance(anchor, str) and anchor:  # a frame holds a missing anchor as None or NaN
         return f"{{ref}}`{title} <{anchor}>`"
     return f"[{title}]({stem}.ipynb)"
 

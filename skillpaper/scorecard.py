@@ -1175,7 +1175,9 @@ def findings_table(runs: BookRuns, findings: Iterable[Finding] | None = None) ->
             dict(key=f.key, finding=f.title, we_find=text, number=number, chapter=f.chapter,
                  anchor=f.anchor)
         )  # fmt: skip
-    return pd.DataFrame(rows, columns=["key", "finding", "we_find", "number", "chapter", "anchor"])
+    frame = pd.DataFrame(rows, columns=["key", "finding", "we_find", "number", "chapter", "anchor"])
+    frame["anchor"] = frame["anchor"].astype(object).where(frame["anchor"].notna(), None)
+    return frame
 
 
 # ---------------------------------------------------------------------------------------

@@ -150,10 +150,12 @@ def test_every_finding_has_a_number_and_a_link_to_its_chapter(verdict):
     for r in table.itertuples(index=False):
         assert re.search(r"\d", r.number), (r.key, r.number)
         assert r.chapter in LINKED_CHAPTERS, r.key
-        if isinstance(r.anchor, str):  # the label the row links to is defined in its chapter
+        assert r.anchor is None or isinstance(r.anchor, str), (r.key, r.anchor)
+        if r.anchor:  # the label the row links to is defined in its chapter
             page = "".join(_source(c) for c in _cells(BOOK / f"{r.chapter}.ipynb"))
             assert f"({r.anchor})=" in page, (r.key, r.anchor)
     md = sc.findings_markdown(table)
+    assert "<nan>" not in md and "<None>" not in md
     for key in ("macro_gap", "no_interruption", "goal_off_skills", "squared_feature",
                 "room_size"):  # fmt: skip
         anchor = table.set_index("key").loc[key, "anchor"]
