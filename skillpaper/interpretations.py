@@ -56,6 +56,7 @@ SECTIONS = {
     7: "Shared learning settings",
     8: "Protocol and statistics",
     9: "Scales",
+    10: "Beyond the paper: rivals, start and goal",
 }
 
 # --- the book's sweeps -----------------------------------------------------------------
