@@ -56,6 +56,7 @@ SECTIONS = {
     7: "Shared learning settings",
     8: "Protocol and statistics",
     9: "Scales",
+    10: "Rivals and settings beyond the paper",
 }
 
 # --- the book's sweeps -----------------------------------------------------------------
