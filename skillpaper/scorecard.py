@@ -330,9 +330,18 @@ def skill_rows(results) -> list[dict]:
             f"longest T = {int(lengths.max())}",
             mark,
             "skills_options",
-            reading="acquisition stops at the first greedy rollout without a revisit (SPEC §4)",
+            reading=_ACCEPTANCE_READING[results.config.skill_acceptance],
         )
     ]
+
+
+#: Our reading of "optimal policy" for each acquisition rule (``skill_acceptance``).
+_ACCEPTANCE_READING = {
+    "optimal": "acquisition runs until the greedy policy is optimal, checked against the "
+    "acquisition room's BFS distances (SPEC §4)",
+    "no_revisit": "acquisition stops at the first greedy rollout without a revisit (SPEC §4)",
+    "shortest": "acquisition stops at the first greedy rollout along a shortest path (SPEC §4)",
+}
 
 
 # ---------------------------------------------------------------------------------------

@@ -322,3 +322,14 @@ def test_pair_rows_show_the_probability_of_improvement_beside_the_t_test():
     rows = {r["key"]: r for r in sc.pair_rows(make_results(levels))}
     assert "share 0.75 of the trials" in rows["proposed_vs_options"]["we_find"]
     assert sc.pair_improvement(make_results(levels), "proposed", "options") == 0.75
+
+
+def test_the_skills_row_states_the_acquisition_rule_in_force():
+    """The skills row's "our reading" follows ``skill_acceptance``: one text per allowed
+    value, and the default's text is the optimality check, not an earlier stopping rule."""
+    from skillpaper import scorecard as S
+    from skillpaper.config import CHOICES, PaperConfig
+
+    assert set(S._ACCEPTANCE_READING) == set(CHOICES["skill_acceptance"])
+    assert "optimal" in S._ACCEPTANCE_READING[PaperConfig().skill_acceptance]
+    assert len(set(S._ACCEPTANCE_READING.values())) == len(S._ACCEPTANCE_READING)
