@@ -99,7 +99,9 @@ def _open(browser, page: Path, width: int):
         tab.wait_for_selector("mjx-container", timeout=15000)
         tab.wait_for_timeout(300)  # MathJax lays out the last formulas
     SHOTS.mkdir(parents=True, exist_ok=True)
-    tab.screenshot(path=str(SHOTS / f"{page.stem}-{width}.png"), full_page=True)
+    # the API page is about 100,000 px tall at 1280 px (160,000 at 390): its full-page
+    # screenshot can take longer than playwright's default 30 s on a busy machine
+    tab.screenshot(path=str(SHOTS / f"{page.stem}-{width}.png"), full_page=True, timeout=180_000)
     return ctx, tab
 
 
