@@ -31,20 +31,11 @@ import numpy as np
 from numba import njit
 
 from .environment import _move, _reward
+from .options import _max_available
 from .records import EPISODES_DONE, STOP
 from .softmax import _softmax_sample, _temperature
 
 __all__ = ["smdp_update"]
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _max_row(Q, s, n):
-    """max_c Q(s, c) over the first ``n`` choices."""
-    m = Q[s, 0]
-    for c in range(1, n):
-        if Q[s, c] > m:
-            m = Q[s, c]
-    return m
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -53,7 +44,7 @@ def _smdp_update(Q, s, c, R, k, s2, at_goal, alpha, gamma, n):
     destination). With k = 1 and R = r it is eq. (4) written as (1 - alpha) Q + alpha target;
     both forms are used as written, and k = 1 takes the eq. (4) form so that a primitive's
     update is Q-learning's to the bit."""
-    v = 0.0 if at_goal else _max_row(Q, s2, n)
+    v = 0.0 if at_goal else _max_available(Q, s2, n)
     if k == 1:
         Q[s, c] = (1.0 - alpha) * Q[s, c] + alpha * (R + gamma * v)  # eq. (4)
     else:
@@ -110,7 +101,7 @@ def _macro_episode(Q, grid, schedule, skills, tau, rng, buf, visits):
         if k == 1:
             _smdp_update(Q, s0, c, R, 1, s, at_goal, schedule.alpha, schedule.gamma, n)
         else:
-            v = 0.0 if at_goal else _max_row(Q, s, n)
+            v = 0.0 if at_goal else _max_available(Q, s, n)
             Q[s0, c] = Q[s0, c] + schedule.alpha * (R + disc * v - Q[s0, c])  # SMDP Q-learning
         if at_goal:
             break

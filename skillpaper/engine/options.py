@@ -125,6 +125,7 @@ def _n_available(s, local_goal, n_pol, termination):
 
 @njit(cache=True, nogil=True, inline="always")
 def _max_available(Q, s, n):
+    """max_c Q(s, c) over the first ``n`` choices (also the macro-action learner's)."""
     m = Q[s, 0]
     for i in range(1, n):
         if Q[s, i] > m:
