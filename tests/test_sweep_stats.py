@@ -10,7 +10,7 @@ from conftest import SWEEP_WOBBLE as WOBBLE
 from conftest import fake_sweep
 from scipy import stats as sps
 
-from skillpaper.analysis.stats import holm
+from skillpaper.analysis.stats import bootstrap_ci, holm
 from skillpaper.analysis.sweep_stats import ordering, summary, versus
 
 TRIALS = 6
@@ -27,6 +27,19 @@ def test_summary_means_and_intervals_per_variant_and_method():
     assert row["mean"] == pytest.approx(60 + 2 * WOBBLE.mean())
     assert row["ci_low"] < row["mean"] < row["ci_high"]
     assert row["label"] == "beta=1.5" and row["beta"] == 1.5
+
+
+def test_summary_intervals_are_the_books_one_ci_method():
+    """A sweep's interval is the one every other page shows for the same trials: the
+    percentile bootstrap of stats.bootstrap_ci, so one mean never has two CIs."""
+    sw = fake_sweep([(100, 50, 20)])
+    rng = np.random.default_rng(3)
+    sw.frame["mean_steps"] += rng.normal(0, 5, len(sw.frame))
+    table = summary(sw, n_resamples=999, seed=4)
+    for _, row in table.iterrows():
+        data = sw.frame.query(f"method == '{row['method']}'")["mean_steps"].to_numpy()
+        lo, hi = bootstrap_ci(data, n_resamples=999, seed=4)
+        assert (row["ci_low"], row["ci_high"]) == (lo, hi)
 
 
 def test_summary_of_a_constant_statistic_is_a_point():

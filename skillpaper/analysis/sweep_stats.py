@@ -6,16 +6,14 @@ the paired unit, SPEC §8)."""
 from __future__ import annotations
 
 import itertools
-import warnings
 from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
 
 from skillpaper.runs.sweep import SweepResult
 
-from .stats import holm, paired_t
+from .stats import bootstrap_ci, holm, paired_t
 
 __all__ = ["summary", "versus", "ordering"]
 
@@ -27,8 +25,10 @@ def summary(
     n_resamples: int = 9999,
     seed: int = 0,
 ):
-    """Mean of the per-trial ``statistic`` for every (variant, method), with a bootstrap
-    confidence interval over trials (``scipy.stats.bootstrap``, BCa; SPEC §8).
+    """Mean of the per-trial ``statistic`` for every (variant, method), with the book's one
+    confidence interval over trials: the percentile bootstrap of
+    :func:`skillpaper.analysis.stats.bootstrap_ci` (SPEC §8). One trial gives its value as
+    both bounds; no finite trial gives NaN.
 
     Returns a DataFrame with columns variant, label, fields..., method, n, mean,
     ci_low, ci_high."""
@@ -37,21 +37,11 @@ def summary(
     for key, group in sweep.frame.groupby(keys, sort=False, observed=True, dropna=False):
         data = group[statistic].to_numpy(dtype=np.float64)
         data = data[np.isfinite(data)]
-        lo = hi = np.nan
-        if len(data) >= 2 and np.ptp(data) > 0:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                ci = sps.bootstrap(
-                    (data,),
-                    np.mean,
-                    confidence_level=confidence,
-                    n_resamples=n_resamples,
-                    rng=np.random.default_rng(seed),
-                ).confidence_interval
-            lo, hi = float(ci.low), float(ci.high)
-        elif len(data) >= 1:
-            lo = hi = float(data.mean())
         mean = float(data.mean()) if len(data) else np.nan
+        if len(data) >= 2:
+            lo, hi = bootstrap_ci(data, confidence=confidence, n_resamples=n_resamples, seed=seed)
+        else:
+            lo = hi = mean
         rows.append((*key, len(data), mean, lo, hi))
     return pd.DataFrame(rows, columns=[*keys, "n", "mean", "ci_low", "ci_high"])
 

@@ -76,7 +76,7 @@ FIXED = [
      "of the trial's shortest path; censored at the number of episodes", "[choice]",
      "other windows and tolerances", "not varied"),
     (8, "bootstrap intervals", "95 % percentile bootstrap over trials, 9,999 resamples, fixed "
-     "seed", "[choice]", "BCa (the sweep summaries)", "not varied"),
+     "seed", "[choice]", "BCa or studentized intervals", "not varied"),
     (8, "common random numbers", "the three methods share every trial's rooms and every "
      "experiment's learning seeds", "[choice]", "independent seeds per method",
      "fixes which draws are compared, not what is computed"),
