@@ -98,7 +98,7 @@ def test_every_entry_renders_every_outcome_from_constructed_numbers(key):
 
 
 def test_every_template_belongs_to_an_entry_and_names_only_its_numbers():
-    blocks = {k: v for k, v in templates().items() if not k.startswith("claim:")}
+    blocks = {k: v for k, v in templates().items() if not k.startswith(("claim:", "page:"))}
     assert set(blocks) == set(REGISTRY) | {"headline_counts"}
     for key, e in REGISTRY.items():
         fields = set()
@@ -110,6 +110,25 @@ def test_every_template_belongs_to_an_entry_and_names_only_its_numbers():
             fields |= {f.split(":")[0] for _, f, _, _ in string.Formatter().parse(text) if f}
         for outcome in e.outcomes:
             assert fields <= set(e.examples[outcome]), (key, fields - set(e.examples[outcome]))
+
+
+def test_every_page_block_renders_every_variant_and_names_a_missing_number():
+    """The pages' own words (``## page:<name>``) render from constructed numbers in every
+    variant, and a number the page does not give names the block."""
+    from skillpaper.book.verdicts.registry import prose
+
+    blocks = {k: v for k, v in templates().items() if k.startswith("page:")}
+    assert "page:dev_cycle" in blocks
+    for block, parts in blocks.items():
+        for part, text in parts.items():
+            head, _, variant = part.partition(":")
+            fields = {f.split(":")[0] for _, f, _, _ in string.Formatter().parse(text) if f}
+            numbers = {f: 7 for f in fields}
+            out = prose(block, head, numbers, variant or None)
+            assert out and "{" not in out and "7" in out, (block, part)
+            if fields:
+                with pytest.raises(KeyError, match=re.escape(block)):
+                    prose(block, head, dict(list(numbers.items())[1:]), variant or None)
 
 
 def test_every_claim_row_renders_every_variant_from_constructed_numbers():

@@ -23,6 +23,7 @@ __all__ = [
     "METHOD_NAMES",
     "format_p",
     "format_p_value",
+    "count_noun",
     "REPRODUCED",
     "PARTLY",
     "NOT_REPRODUCED",
@@ -59,6 +60,17 @@ def format_p(p: float, undefined: str = "p = n/a") -> str:
     if not np.isfinite(p):
         return undefined
     return "p " + format_p_value(p) if p == 0 else "p = " + format_p_value(p)
+
+
+def count_noun(low: int, noun: str, high: int | None = None, plural: str | None = None) -> str:
+    """A count with its noun in the right number: ``count_noun(1, "episode")`` is
+    "1 episode", ``count_noun(10, "episode")`` "10 episodes", and a range
+    ``count_noun(1, "neighbour", 2)`` "1 or 2 neighbours" (``high`` equal to ``low`` is one
+    count). ``plural`` is the plural when it is not ``noun + "s"``."""
+    many = plural if plural is not None else noun + "s"
+    if high is None or high == low:
+        return f"{low} {noun if low == 1 else many}"
+    return f"{low} or {high} {many}"
 
 
 def format_p_value(p: float) -> str:

@@ -7,6 +7,7 @@ from matplotlib.figure import Figure
 
 from skillpaper.book.figures import COLUMN_WIDTH, METHOD_COLORS, VARIANT_COLORS
 from skillpaper.book.sweep_grids import BETA_GRID
+from skillpaper.book.presentation import count_noun
 from .ablation_page import beta_shown, beta_table, converge_change
 
 __all__ = ["beta_page"]
@@ -118,7 +119,7 @@ def beta_page(book_runs):
     visits_shown = frac.rename(columns={"q_learning": "Q-learning", "options": "options",
                                         "proposed": "proposed, β = 0.5"})  # fmt: skip
     visits_shown = visits_shown.map("{:.1%}".format)
-    visits_shown.index = [f"after {e} episodes" for e in visits_shown.index]
+    visits_shown.index = [f"after {count_noun(e, 'episode')}" for e in visits_shown.index]
     visits_shown.columns.name = None
     figures = {"fig_beta_curves": _curves_figure(runs, curves, base),
                "fig_beta_ci": _ci_figure(table, betas), "fig_beta_visits": _visits_figure(frac)}  # fmt: skip

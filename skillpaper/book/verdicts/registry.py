@@ -50,6 +50,7 @@ __all__ = [
     "Verdict",
     "REGISTRY",
     "entry",
+    "prose",
     "templates",
     "TEMPLATE_FILE",
     "CLASSES",
@@ -166,6 +167,22 @@ def fill(template: str, numbers: Mapping, key: str) -> str:
     if missing:
         raise KeyError(f"templates.md: entry {key!r} uses {sorted(missing)}, not in its numbers")
     return template.format(**numbers)
+
+
+def prose(block: str, part: str, numbers: Mapping, variant: str | None = None) -> str:
+    """The template ``part`` of the block ``block`` of templates.md (``part: variant`` when
+    the block has one for ``variant``), filled with ``numbers``: the words of a page that are
+    no entry's (``page:<name>`` blocks) and of the scorecard's rows (``claim:<key>``)."""
+    t = templates().get(block)
+    if t is None:
+        raise KeyError(f"templates.md has no block {block!r}")
+    if variant is not None and f"{part}:{variant}" in t:
+        text = t[f"{part}:{variant}"]
+    elif part in t:
+        text = t[part]
+    else:
+        raise KeyError(f"templates.md: block {block!r} has no {part!r} ({variant=})")
+    return fill(text, numbers, block)
 
 
 #: Every entry, in the order of the findings table.

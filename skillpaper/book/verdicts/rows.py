@@ -64,20 +64,12 @@ ROW_PARTS = ("claim", "source", "paper_says", "we_find", "reading")
 def phrase(block: str, part: str, numbers: Mapping, variant: str | None = None) -> str:
     """The template ``part`` (``part: variant`` if the block has it) of the block
     ``claim:<block>`` of templates.md, filled with ``numbers``; a missing ``reading`` is ""."""
-    from .registry import fill, templates
+    from .registry import prose, templates
 
-    t = templates().get(f"claim:{block}")
-    if t is None:
-        raise KeyError(f"templates.md has no block 'claim:{block}'")
-    if variant is not None and f"{part}:{variant}" in t:
-        text = t[f"{part}:{variant}"]
-    elif part in t:
-        text = t[part]
-    elif part == "reading" and variant is None:
+    t = templates().get(f"claim:{block}", {})
+    if part == "reading" and variant is None and part not in t and f"claim:{block}" in templates():
         return ""
-    else:
-        raise KeyError(f"templates.md: block 'claim:{block}' has no {part!r} ({variant=})")
-    return fill(text, numbers, f"claim:{block}")
+    return prose(f"claim:{block}", part, numbers, variant)
 
 
 def claim_row(key: str, numbers: Mapping, mark: str, chapter: str,

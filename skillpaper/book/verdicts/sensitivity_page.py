@@ -17,8 +17,9 @@ from skillpaper.book.figures import (
     plot_visit_maps,
     variant_name,
 )
-from skillpaper.book.presentation import METHOD_NAMES, format_p
+from skillpaper.book.presentation import METHOD_NAMES, count_noun, format_p
 from skillpaper.book.presentation import shown as shown_table
+from skillpaper.book.verdicts.registry import prose
 
 __all__ = ["sensitivity_page"]
 
@@ -275,27 +276,18 @@ def _cycle_part(runs, scale, out, tables):
         lo, hi = fmt.format(cycle[col].min()), fmt.format(cycle[col].max())
         return lo if lo == hi else f"{lo}–{hi}"
 
-    out["dev_cycle"] = (
-        (
-            f"In the last episode of each of the {len(stuck_at)} stuck experiments the agent acts in "
-            f"only {span('cells')} cells ({span('state-action pairs')} state-action pairs); "
-            f"{span('top 2 cells %')}% of its {cfg.max_steps} actions fall in two cells and "
-            f"{span('top 3 cells %')}% in three, and {span('out-and-back %')}% of them are matched by "
-            "the opposite move back: after a short walk from the start the agent goes back and forth "
-            f"between one cell and {span('neighbours in the cycle').replace('–', ' or ')} "
-            "neighbours of it, between right and left or up and down, "
-            f"{span('top cell to goal (moves)')} moves from the goal, with {span('collisions')} "
-            "collisions in the episode. At the end of these experiments the largest skill value in "
-            f"those cells is still Q_Λ = {span('max Q_Λ in the >= 5% cells', '{:.2f}')} (initially "
-            f"{cfg.skill_value_init:g})"
-        )
-        if stuck_at
-        else (
-            f"At this ({scale.name}) scale no experiment's last episode ends at the step limit, so "
-            "there is no stuck episode to inspect; the table and figure show the longest last episode "
-            f"({int(last_steps.max())} steps)"
-        )
-    )
+    lo, hi = cycle["neighbours in the cycle"].min(), cycle["neighbours in the cycle"].max()
+    numbers = {
+        "n_stuck": len(stuck_at), "cells": span("cells"), "pairs": span("state-action pairs"),
+        "top2": span("top 2 cells %"), "top3": span("top 3 cells %"),
+        "back": span("out-and-back %"), "max_steps": cfg.max_steps,
+        "neighbours": count_noun(int(lo), "neighbour", int(hi)),
+        "to_goal": span("top cell to goal (moves)"), "collisions": span("collisions"),
+        "max_q": span("max Q_Λ in the >= 5% cells", "{:.2f}"),
+        "q_init": f"{cfg.skill_value_init:g}", "scale": scale.name,
+        "longest": int(last_steps.max()),
+    }  # fmt: skip
+    out["dev_cycle"] = prose("page:dev_cycle", "text", numbers, "stuck" if stuck_at else "none")
     # in two tables, each narrower than the page: the episode's spread, then its busiest cell
     by_run = cycle.set_index(["trial", "experiment"])
     spread = ["steps", "skill executions", "cells", "state-action pairs", "top 2 cells %",
