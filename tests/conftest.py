@@ -23,9 +23,17 @@ import pytest
 
 from skillpaper import PaperConfig, Room, prepare_trial
 from skillpaper.engine.protocol import METHODS
+from skillpaper.engine.softmax import softmax_probabilities
 from skillpaper.runs.results import Results
 
 DRAWN_OBSTACLES = ((2, 2), (4, 3), (3, 4))
+
+
+def softmax_choice(values, tau, u):
+    """The index soft-max picks for uniform ``u``: the first whose cumulative probability
+    exceeds u (inverse-CDF draw, one uniform per choice as in the kernels, Sec. IV-A)."""
+    p = softmax_probabilities(values, tau)
+    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
 
 
 def fake_results(

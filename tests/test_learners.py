@@ -1,6 +1,7 @@
-"""The three learners: equivalences that must hold bit for bit, kernels against slow
-references written from SPEC §5-§6, learning against BFS, and the skills and options built
-from the acquisition rooms (Sec. IV-A, SPEC §4-§5)."""
+"""The three learners together: equivalences that must hold bit for bit, and each kernel
+against a slow reference written from SPEC §5-§6 for every value of every [choice]. (Each
+learner's own cases are in its module's mirror: test_q_learning, test_options,
+test_proposed, test_skills.)"""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import softmax_choice
 
 from skillpaper import (
     CHOICES,
@@ -30,18 +32,9 @@ from skillpaper.engine.protocol import (
     run_experiment,
     stream,
 )
-from skillpaper.engine.q_learning import greedy_policy
 from skillpaper.engine.records import TERM_AREA_OR_GOAL
-from skillpaper.engine.skills import feature_sequence
-from skillpaper.engine.softmax import _softmax_sample, softmax_probabilities
 
 SEED = 0
-
-
-def softmax_choice(values, tau, u):
-    """Inverse-CDF soft-max draw from one uniform ``u`` (Sec. IV-A)."""
-    p = softmax_probabilities(values, tau)
-    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
 
 
 def ref_tau(cfg, episode):
@@ -409,137 +402,3 @@ def test_every_choice_value_runs_through_the_kernels(field, value):
             if key in got[m] and not np.array_equal(got[m][key], base[m][key], equal_nan=True)
         ]
         assert changed, f"{field}={value!r} changes nothing in this run"
-
-
-# --- learning works ----------------------------------------------------------------------------
-def test_q_learning_approaches_the_shortest_path(paper_config, paper_trial):
-    """Paper scale (300 episodes): the last 50 episodes average within 2x the BFS shortest
-    path (soft-max still explores at episode 300)."""
-    shortest = paper_trial.room.shortest_path_length()
-    assert shortest == paper_trial.shortest_path
-    lasts = []
-    for x in range(4):
-        steps = run_experiment("q_learning", paper_config, paper_trial, SEED, x)["steps"]
-        assert steps.min() >= shortest  # no episode beats BFS
-        lasts.append(steps[-50:].mean())
-        assert steps[-50:].mean() < steps[:50].mean()  # it learned something
-    assert np.mean(lasts) < 2 * shortest, lasts
-
-
-def walk_is_clean(room, actions):
-    """The final cell of ``actions`` from (1,1), whether it revisits a cell or collides."""
-    s, seen, clean = room.start_state, {room.start_state}, True
-    for a in actions:
-        s2, collided = room.step(s, int(a))
-        clean &= not collided and s2 not in seen
-        seen.add(s2)
-        s = s2
-    return room.cell(s), clean
-
-
-def test_acquired_skills_reach_the_goal_without_revisits(paper_config, paper_trial):
-    """Sec. IV-A / SPEC §4: each skill's A_L, walked in its acquisition room from (1,1),
-    ends at (5,5) without revisiting a cell; M_L is the invariant feature of that walk."""
-    assert len(paper_trial.skills) == paper_config.n_skills
-    for sk in paper_trial.skills:
-        assert sk.room.size == 5 and len(sk.room.obstacles) == paper_config.skill_room_obstacles
-        end, clean = walk_is_clean(sk.room, sk.actions)
-        assert end == (5, 5) and clean
-        assert sk.length >= sk.room.shortest_path_length() == 8
-        states, _ = sk.room.walk(sk.actions)
-        xi = feature_sequence(sk.room, states)
-        assert sk.M == pytest.approx(invariant_feature(xi), rel=1e-12)  # SPEC §3 split
-        assert 1 <= sk.episodes <= paper_config.skill_episodes
-        # the stored greedy policy reproduces A_L
-        s, acts = sk.room.start_state, []
-        for _ in range(sk.length):
-            acts.append(int(sk.policy[s]))
-            s, _ = sk.room.step(s, acts[-1])
-        assert acts == list(sk.actions) and s == sk.room.goal_state
-
-
-def test_shortest_acceptance_gives_shortest_skills():
-    cfg = PaperConfig(skill_acceptance="shortest")
-    trial = prepare_trial(cfg, seed=5, trial=1)
-    for sk in trial.skills:
-        end, clean = walk_is_clean(sk.room, sk.actions)
-        assert end == (5, 5) and clean
-        assert sk.length == sk.room.shortest_path_length()
-
-
-def test_skill_sources(paper_config, paper_trial):
-    """SPEC §4 ablation: random skills keep length and M_L; other-goal skills reach (5,1)."""
-    rnd = prepare_trial(paper_config.replace(skill_source="random"), SEED, 0)
-    assert [s.length for s in rnd.skills] == [s.length for s in paper_trial.skills]
-    assert [s.M for s in rnd.skills] == [s.M for s in paper_trial.skills]
-    assert any(
-        not np.array_equal(a.actions, b.actions)
-        for a, b in zip(rnd.skills, paper_trial.skills, strict=True)
-    )
-    other = prepare_trial(paper_config.replace(skill_source="other_goal"), SEED, 0)
-    for sk in other.skills:
-        assert sk.room.goal == (5, 1)
-        end, clean = walk_is_clean(sk.room, sk.actions)
-        assert end == (5, 1) and clean
-    # the options still come from the (5,5) acquisitions
-    for a, b in zip(other.option_sources, paper_trial.skills, strict=True):
-        assert np.array_equal(a.policy, b.policy)
-
-
-def test_options_are_built_from_the_acquisition_policies(paper_config, paper_trial):
-    """Fig. 8 / SPEC §5: nine 5 x 5 areas, each with all five acquisition policies."""
-    opts, room = paper_trial.options, paper_trial.room
-    assert opts.n_policies == 5 and opts.n_options == 45
-    assert [
-        s.policy is t.policy
-        for s, t in zip(paper_trial.option_sources, paper_trial.skills, strict=True)
-    ] == [True] * 5
-    assert opts.local_goal.sum() == 9
-    for x in range(1, 16):
-        for y in range(1, 16):
-            s = room.state(x, y)
-            i, j = (x - 1) // 5, (y - 1) // 5
-            lx, ly = x - 5 * i, y - 5 * j
-            assert opts.area[s] == 3 * j + i
-            assert opts.local_goal[s] == (lx == 5 and ly == 5)
-            for k, src in enumerate(paper_trial.option_sources):
-                assert opts.action[k, s] == src.policy[src.room.state(lx, ly)]
-                assert opts.by_state[s, k] == opts.action[k, s]
-    walls = np.flatnonzero(room.blocked)
-    walls = walls[[room.cell(w)[0] in (0, 16) or room.cell(w)[1] in (0, 16) for w in walls]]
-    assert np.all(opts.area[walls] == -1) and np.all(opts.action[:, walls] == -1)
-    separate = prepare_trial(paper_config.replace(options_share_rooms=False), SEED, 0)
-    assert not any(
-        np.array_equal(a.policy, b.policy)
-        for a, b in zip(separate.option_sources, separate.skills, strict=True)
-    )
-
-
-# --- ties --------------------------------------------------------------------------------------
-def test_greedy_policy_breaks_ties_at_random():
-    """SPEC §5: argmax ties are broken at random, not to the first action. A state with a
-    tie between RIGHT and LEFT, one with a three-way tie, one with a unique best action, one
-    with four equal values and a blocked cell, over 400 draws."""
-    Q = np.zeros((5, 4))
-    Q[0] = [0.1, 0.5, 0.2, 0.5]  # RIGHT = LEFT
-    Q[1] = [0.3, 0.3, 0.3, -1.0]  # UP = RIGHT = DOWN
-    Q[2] = [0.0, 0.0, 0.7, 0.0]  # DOWN
-    Q[3] = [-0.2, -0.2, -0.2, -0.2]  # all equal
-    blocked = np.array([0, 0, 0, 0, 1], dtype=np.uint8)
-    picks = np.array([greedy_policy(Q, blocked, np.random.default_rng(i)) for i in range(400)])
-    for s, allowed in ((0, {1, 3}), (1, {0, 1, 2}), (2, {2}), (3, {0, 1, 2, 3}), (4, {0, 1, 2, 3})):
-        counts = np.bincount(picks[:, s], minlength=4)
-        assert set(np.flatnonzero(counts)) == allowed, (s, counts)
-        share = counts[list(allowed)] / 400
-        assert share.min() > 0.6 / len(allowed), (s, counts)  # each about 1/len(allowed)
-
-
-def test_softmax_gives_tied_values_equal_shares():
-    """Tied best values share the soft-max probability equally, wherever the tie stands."""
-    for values in ([0.5, 0.1, 0.5, 0.5], [0.5, 0.5, 0.1, 0.1], [0.1, 0.1, 0.5, 0.5]):
-        table = np.array([values])
-        buf = np.empty(4)
-        draws = [_softmax_sample(table, 0, 4, 0.01, u, buf) for u in np.linspace(0, 1, 999, False)]
-        counts = np.bincount(draws, minlength=4)
-        tied = np.flatnonzero(np.array(values) == 0.5)
-        assert counts[tied].min() >= counts[tied].max() - 1, (values, counts)

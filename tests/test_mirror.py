@@ -27,15 +27,6 @@ MIRROR = {
 NOT_YET_MIRRORED = {
     # the engine: tested by equation and concern (test_equations, test_learners, ...)
     "skillpaper.engine": "code_fingerprint: test_cache, test_run_protocol, test_provenance",
-    "skillpaper.engine.hallway_learner": "test_rooms_example",
-    "skillpaper.engine.hallway_options": "test_rooms_example",
-    "skillpaper.engine.options": "test_equations, test_option_interruption",
-    "skillpaper.engine.planning": "test_rooms_example, test_gym_env",
-    "skillpaper.engine.proposed": "test_equations, test_choices, test_remedies",
-    "skillpaper.engine.q_learning": "test_equations, test_learners",
-    "skillpaper.engine.skills": "test_learners, test_acceptance, test_choices",
-    "skillpaper.engine.smdp_q_learning": "test_rooms_example",
-    "skillpaper.engine.softmax": "test_equations, test_learners, test_reference",
     # the runs
     "skillpaper.runs.export": "test_provenance, test_reliability",
     "skillpaper.runs.files": "test_reliability (atomic writes, interrupted publication)",

@@ -31,21 +31,9 @@ from skillpaper.engine.environment import (
     four_rooms_cell,
     slip_probabilities,
 )
-from skillpaper.engine.hallway_options import hallway_options, room_cells
-from skillpaper.engine.planning import (
-    OptionSet,
-    converged_values,
-    option_model,
-    primitive_options,
-    room_mdp,
-    smdp_models,
-    value_iteration,
-)
+from skillpaper.engine.hallway_options import room_cells
 from skillpaper.engine.protocol import prepare_trial, run_experiment
-from skillpaper.engine.smdp_q_learning import smdp_q_learning
 from skillpaper.runs.protocol import run_protocol
-
-GAMMA = 0.9
 
 
 # --- layout -------------------------------------------------------------------------------
@@ -142,73 +130,6 @@ def test_defaults_give_the_bits_of_before():
     assert h.hexdigest() == BITS_BEFORE
 
 
-# --- option models and value iteration: hand-worked cases -----------------------------------
-def test_option_model_solves_the_hand_worked_equations():
-    """An option "right" in an empty 3 x 3 room that continues in (1,1) and (2,1) and stops
-    anywhere else, with the 2/3 slip. From (2,1): 2/3 to (3,1) (stop), 1/9 up to (2,2)
-    (stop), 1/9 down into the wall (stay, continue), 1/9 left to (1,1) (continue); from (1,1):
-    2/3 to (2,1), 1/9 up to (1,2) (stop), 2/9 into walls (stay). Hence, for M(., (3,1)):
-    m2 = g (2/3 + m2/9 + m1/9) and m1 = g (2/3 m2 + 2/9 m1)."""
-    room = Room(size=3, obstacles=np.zeros((0, 2)), goal=(3, 3))
-    mdp = room_mdp(room, 2 / 3, goal=None)
-    s1, s2, s31 = room.state(1, 1), room.state(2, 1), room.state(3, 1)
-    beta = np.ones(mdp.n)
-    beta[[s1, s2]] = 0.0
-    R, M = option_model(mdp, np.full(mdp.n, 1), beta, GAMMA)
-    g = GAMMA
-    m1_over_m2 = (2 / 3 * g) / (1 - 2 / 9 * g)
-    m2 = (2 / 3 * g) / (1 - g / 9 - g / 9 * m1_over_m2)
-    assert M[s2, s31] == pytest.approx(m2, rel=1e-12)
-    assert M[s1, s31] == pytest.approx(m1_over_m2 * m2, rel=1e-12)
-    assert np.allclose(R, 0.0)  # no goal, no reward
-    # a row of M sums to E[gamma^k]: e2 = g (2/3 + 1/9 + e2/9 + e1/9), e1 = g (2/3 e2 + 1/9
-    # + 2/9 e1), two linear equations in (e1, e2)
-    e1, e2 = np.linalg.solve([[1 - 2 / 9 * g, -2 / 3 * g], [-g / 9, 1 - g / 9]],
-                             [g / 9, g * (2 / 3 + 1 / 9)])  # fmt: skip
-    assert M[s1].sum() == pytest.approx(e1, rel=1e-12)
-    assert M[s2].sum() == pytest.approx(e2, rel=1e-12)
-
-
-def test_value_iteration_by_hand_with_primitives():
-    """Deterministic empty 3 x 3 room, goal (3,3), V_0 = 0: V_1 is 1 at the goal only, V_2
-    adds gamma next to it, V_3 gamma^2 two moves away; V* = gamma^d."""
-    room = Room(size=3, obstacles=np.zeros((0, 2)), goal=(3, 3))
-    mdp = room_mdp(room, 1.0)
-    models = smdp_models(mdp, primitive_options(mdp), GAMMA)
-    V = value_iteration(models, 3, 0.0, room.goal_state)
-    cell = room.state
-    assert V[1][cell(3, 3)] == 1.0 and V[1].sum() == 1.0
-    assert V[2][cell(2, 3)] == pytest.approx(GAMMA) and V[2][cell(2, 2)] == 0.0
-    assert V[3][cell(2, 2)] == pytest.approx(GAMMA**2)
-    Vs = converged_values(models)
-    d = room.distances_to_goal()
-    free = np.flatnonzero(room.blocked == 0)
-    assert np.allclose(Vs[free], GAMMA ** d[free].astype(float))
-
-
-def test_option_set_validation():
-    mdp = room_mdp(four_rooms(), 2 / 3)
-    A = primitive_options(mdp)
-    with pytest.raises(ValueError, match="no action"):
-        OptionSet(("x",), np.full((1, mdp.n), -1), A.initiation[:1], A.termination[:1],
-                  np.ones(1, bool))  # fmt: skip
-
-
-def test_hallway_options_structure():
-    room = four_rooms()
-    H = hallway_options(room, room_mdp(room, 2 / 3, goal=None), GAMMA)
-    assert len(H) == 8
-    # every free cell can start some hallway option; a room cell exactly two, a hallway two
-    counts = H.initiation[:, :-1].sum(axis=0)[room.blocked == 0]
-    assert set(counts.tolist()) == {2}
-    # the policy of "upper-left room -> upper hallway" at the cell left of the hallway is right
-    o = H.names.index("upper-left room → upper hallway")
-    assert H.policy[o, room.state(*four_rooms_cell(3, 5))] == 1
-    det = hallway_options(room, room_mdp(room, 1.0, goal=None), GAMMA)
-    short = hallway_options(room, room_mdp(room, 1.0, goal=None), GAMMA, "shortest_path")
-    assert np.array_equal(det.policy, short.policy)  # deterministic moves: the readings agree
-
-
 # --- the claims: pinned per-iteration counts for the pinned reading -------------------------
 def test_pinned_reading_per_iteration_counts():
     """Pinned reading: accurate = within 1 %, V_0(G) = 1, slip 2/3, subgoal-optimal hallway
@@ -251,18 +172,6 @@ def test_claim1_rule_sees_a_frontier_that_jumps():
     assert not claim1_holds(replace(run, V=V))["holds"]
 
 
-# --- claim 4 --------------------------------------------------------------------------------
-def test_smdp_q_learning_learns_and_is_deterministic():
-    room = four_rooms(START, G1)
-    mdp = room_mdp(room, 2 / 3)
-    A = primitive_options(mdp)
-    s1, _ = smdp_q_learning(room, A, 200, 0.125, np.random.default_rng(1))
-    s2, _ = smdp_q_learning(room, A, 200, 0.125, np.random.default_rng(1))
-    assert np.array_equal(s1, s2)
-    assert s1[-50:].mean() < s1[:10].mean() / 3
-    assert s1.min() >= room.shortest_path_length() + 1  # + the action taken in the goal
-
-
 def test_claim4_rule_and_smoothing():
     rng = np.random.default_rng(0)
     n = 1000
@@ -280,38 +189,6 @@ def test_claim4_rule_and_smoothing():
     assert not claim4_holds(bad)["holds"]
     x, y = smoothed_curve(np.ones((2, 300)))
     assert x.size == 100 + 20 and x[100] == 105.5 and np.all(y == 1)
-
-
-# --- the paper's methods in four rooms -------------------------------------------------------
-def test_hallway_learner_without_options_is_q_learning():
-    from skillpaper.analysis.rooms_example import four_rooms_config
-    from skillpaper.engine.hallway_learner import hallway_options_experiment
-    from skillpaper.engine.protocol import stream
-    from skillpaper.engine.records import EpisodeLog, Grid, Schedule, new_control
-
-    cfg = four_rooms_config("G1", 2 / 3, episodes=8)
-    room = four_rooms(START, G1)
-    grid, sched = Grid.from_room(room, cfg), Schedule.from_config(cfg)
-    n = room.blocked.size
-    none = OptionSet((), np.zeros((0, n), np.int64), np.zeros((0, n), bool), np.zeros((0, n)),
-                     np.zeros(0, bool))  # fmt: skip
-    log = EpisodeLog.allocate(8, n)
-    Q = hallway_options_experiment(grid, sched, none, True, stream(0, 0, 4, 0, 0), log,
-                                   new_control())  # fmt: skip
-    trial = prepare_trial(cfg.replace(n_skills=0), 0, 0, with_skills=False)
-    q = run_experiment("q_learning", cfg.replace(n_skills=0), trial, 0, 0)
-    assert np.array_equal(log.steps, q["steps"]) and np.array_equal(Q, q["Q"])
-
-
-@pytest.mark.parametrize("p", [1.0, 2 / 3])
-def test_options_learner_uses_the_hallway_options(p):
-    from skillpaper.analysis.rooms_example import four_rooms_config
-
-    cfg = four_rooms_config("G2", p, episodes=10).replace(n_skills=0)
-    trial = prepare_trial(cfg, 0, 0, with_skills=False)
-    out = run_experiment("options", cfg, trial, 0, 0)
-    assert out["Q"].shape[1] == 4 + 8 and out["executions"].sum() > 0
-    assert out["steps"].min() >= trial.shortest_path
 
 
 def test_mirrored_skills_see_the_same_readings():

@@ -1,6 +1,6 @@
-"""The update laws on hand-computed tiny cases: eq. (4); eq. (5) with (6) and (7); the bias of
-eq. (8) at t_Lambda = 1 and 3; one intra-option update and one interruption (SPEC §5); and the
-soft-max selection all of them use. Each kernel is called exactly as the learners call it."""
+"""skillpaper.engine.proposed, the kernel of Algorithm 1 on hand-computed tiny cases: r_int of
+eq. (7); one update of eq. (5) with R_L of eq. (6); the bias of eq. (8) at t_Lambda = 1 and 3;
+the cut-short rule at the step limit. Each kernel is called exactly as the learners call it."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from conftest import softmax_choice
 
-from skillpaper import DOWN, LEFT, RIGHT, UP, PaperConfig, Room
+from skillpaper import RIGHT, UP, PaperConfig
 from skillpaper.engine.environment import _reward, reward_params
-from skillpaper.engine.options import _options_experiment
 from skillpaper.engine.proposed import (
     _execution_reward,
     _intrinsic_reward,
@@ -23,75 +23,25 @@ from skillpaper.engine.q_learning import _q_update
 from skillpaper.engine.records import (
     PARTIAL_SEQUENCE,
     PARTIAL_ZERO,
-    TERM_AREA_EXIT,
-    TERM_AREA_OR_GOAL,
     EpisodeLog,
     Grid,
-    OptionTable,
     Schedule,
     SkillRule,
     SkillTable,
     new_control,
 )
-from skillpaper.engine.softmax import _softmax_sample, softmax_probabilities, temperature
 
 REWARDS = reward_params(-0.1, -1.0, 5.0, "additive")
+
+
 #: The paper's rule and schedule, changed by field name in each test.
 PAPER = PaperConfig()
+
+
 RULE = SkillRule.from_config(PAPER)
+
+
 SCHEDULE = Schedule.from_config(PAPER)
-
-
-def softmax_choice(values, tau, u):
-    """The index soft-max picks for uniform ``u``: the first whose cumulative probability
-    exceeds u (inverse-CDF draw, one uniform per choice as in the kernels)."""
-    p = softmax_probabilities(values, tau)
-    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
-
-
-# --- soft-max (Sec. IV-A) --------------------------------------------------------------------
-def test_softmax_probabilities_and_schedule():
-    p = softmax_probabilities([1.0, 0.0, 0.0, 0.5], tau=0.5)
-    e = np.exp(np.array([1.0, 0.0, 0.0, 0.5]) / 0.5)
-    np.testing.assert_allclose(p, e / e.sum())
-    assert temperature(0) == pytest.approx(0.2)
-    assert temperature(200) == pytest.approx(0.2 * math.exp(-1))
-    with pytest.raises(ValueError, match="tau=0"):
-        softmax_probabilities([0.0, 1.0], 0)
-
-
-def test_softmax_kernel_draws_by_the_probabilities():
-    rng = np.random.default_rng(0)
-    buf = np.empty(6)
-    for _ in range(2000):
-        n = int(rng.integers(1, 7))
-        values = rng.normal(size=6)
-        tau = float(rng.uniform(0.05, 2.0))
-        u = float(rng.random())
-        assert _softmax_sample(values.reshape(1, -1), 0, n, tau, u, buf) == softmax_choice(
-            values[:n], tau, u
-        )
-
-
-# --- eq. (4) -------------------------------------------------------------------------------------
-def test_one_update_of_eq4():
-    Q = np.zeros((3, 4))
-    Q[0, 1] = 0.5
-    Q[2] = [0.1, -0.3, 0.7, 0.2]
-    before = Q.copy()
-    _q_update(Q, 0, 1, -0.1, 2, 0.2, 0.95)
-    # (1 - 0.2) * 0.5 + 0.2 * (-0.1 + 0.95 * 0.7) = 0.4 + 0.113
-    assert Q[0, 1] == pytest.approx(0.513)
-    mask = np.ones_like(Q, dtype=bool)
-    mask[0, 1] = False
-    assert np.array_equal(Q[mask], before[mask])  # nothing else moves
-
-
-def test_eq4_on_a_collision_uses_the_old_max():
-    Q = np.zeros((2, 4))
-    Q[1] = [0.4, 0.0, -0.2, 0.1]
-    _q_update(Q, 1, 0, -1.1, 1, 0.2, 0.95)  # s' = s, max_a' Q(s', a') = 0.4 before the update
-    assert Q[1, 0] == pytest.approx(0.8 * 0.4 + 0.2 * (-1.1 + 0.95 * 0.4))
 
 
 # --- eqs. (5)-(7) --------------------------------------------------------------------------------
@@ -272,105 +222,3 @@ def test_cut_short_rule_at_the_step_limit(drawn_room, skill, partial_rule, has_r
     )  # fmt: skip
     assert out["steps"][0] == 3 and out["collisions"][0] == 0 and out["executions"][0] == 1
     assert (out["intrinsic"][0] > 0) == has_rint
-
-
-# --- the options kernel: one intra-option update, one interruption -------------------------
-def run_options(room, opt_action, area, local_goal, termination, rng, *, episodes=1,
-                max_steps=3, tau0=1e-6, alpha=0.2, gamma=0.95):  # fmt: skip
-    grid = Grid.from_room(room, PAPER)
-    schedule = SCHEDULE._replace(
-        episodes=episodes, max_steps=max_steps, alpha=alpha, gamma=gamma, tau0=tau0
-    )
-    options = OptionTable(action=opt_action, area=area, local_goal=local_goal,
-                          termination=termination)  # fmt: skip
-    log = EpisodeLog.allocate(episodes, room.blocked.size)
-    out = log._asdict()
-    out["Q"] = _options_experiment(grid, schedule, options, rng, log, new_control())
-    out["option_steps"] = out["executions"]
-    return out
-
-
-def seed_whose_first_draw_is(index, n):
-    """A seed whose first uniform picks ``index`` among ``n`` equal soft-max values."""
-    for seed in range(10_000):
-        if int(np.random.default_rng(seed).random() * n) == index:
-            return seed
-    raise AssertionError("no seed found")  # pragma: no cover
-
-
-def test_one_intra_option_update_and_one_interruption():
-    """3 x 3 empty room, one area, two options. Option 0: RIGHT at (1,1), DOWN at (2,1);
-    option 1: UP at (1,1), DOWN at (2,1).
-
-    Step 1: option 0 is drawn at (1,1) and moves RIGHT to (2,1); intra-option learning
-    updates the primitive RIGHT and option 0 (consistent), not option 1 (UP):
-    Q = 0.2 * (-0.1 + 0.95 * 0) = -0.02.
-    Step 2: option 0 continues (Q((2,1), o0) = 0 = max), bumps DOWN into the wall; both options
-    take DOWN there, so DOWN, o0 and o1 at (2,1) become 0.2 * (-1.1 + 0.95 * 0) = -0.22.
-    Step 3: Q((2,1), o0) = -0.22 < max = 0: the option is interrupted and soft-max draws
-    again among the three zero-valued primitives, so there is no second bump."""
-    room = Room(size=3, obstacles=np.zeros((0, 2)))
-    w = room.width
-    s0, s1 = room.state(1, 1), room.state(2, 1)
-    interior = room.blocked == 0
-    opt_action = np.full((w * w, 2), -1, dtype=np.int64)  # [state, option], as the kernel takes
-    opt_action[interior] = LEFT
-    opt_action[s0, 0], opt_action[s1, 0] = RIGHT, DOWN
-    opt_action[s0, 1], opt_action[s1, 1] = UP, DOWN
-    area = np.where(interior, 0, -1).astype(np.int64)
-    local_goal = np.zeros(w * w, dtype=np.uint8)
-    seed = seed_whose_first_draw_is(4, 6)  # choices: 4 primitives, then o0, o1
-    out = run_options(room, opt_action, area, local_goal, TERM_AREA_OR_GOAL,
-                      np.random.default_rng(seed))  # fmt: skip
-    replay = np.random.default_rng(seed)
-    replay.random()
-    third = [UP, RIGHT, LEFT][int(replay.random() * 3)]  # uniform among the zero-valued
-    assert out["steps"][0] == 3 and out["collisions"][0] == 1
-    assert out["option_steps"][0] == 2  # steps 1-2 inside option 0, step 3 a primitive
-    assert out["returns"][0] == pytest.approx(-1.3)
-    Q = np.zeros((w * w, 6))
-    Q[s0, RIGHT] = Q[s0, 4] = 0.2 * -0.1  # intra-option: primitive and consistent option
-    Q[s1, DOWN] = Q[s1, 4] = Q[s1, 5] = 0.2 * -1.1
-    Q[s1, third] = 0.2 * (-0.1 + 0.95 * 0.0)
-    np.testing.assert_allclose(out["Q"], Q, atol=1e-15)
-
-
-def test_option_terminates_on_leaving_its_area_or_at_its_local_goal():
-    """SPEC §5: an option stops on leaving its area, or on reaching the area's local goal
-    (``area_or_goal``; ``area_exit`` runs through it). One option: RIGHT at (1,1), DOWN
-    elsewhere. It is drawn at (1,1) and moves to (2,1); if it goes on, step 2 bumps DOWN
-    inside the option; if it stops, step 2 is a fresh draw, here a primitive."""
-    room = Room(size=3, obstacles=np.zeros((0, 2)))
-    w = room.width
-    s0, s1 = room.state(1, 1), room.state(2, 1)
-    interior = room.blocked == 0
-    opt_action = np.full((w * w, 1), -1, dtype=np.int64)
-    opt_action[interior] = DOWN
-    opt_action[s0, 0] = RIGHT
-    seed = next(
-        sd
-        for sd in range(10_000)
-        if int(np.random.default_rng(sd).random() * 5) == 4
-        and int(np.random.default_rng(sd).random(2)[1] * 5) < 4
-    )
-    cases = [  # (area of (2,1), (2,1) is a local goal, termination, option steps)
-        (0, False, TERM_AREA_OR_GOAL, 2),
-        (1, False, TERM_AREA_OR_GOAL, 1),
-        (0, True, TERM_AREA_OR_GOAL, 1),
-        (0, True, TERM_AREA_EXIT, 2),
-        (1, False, TERM_AREA_EXIT, 1),
-    ]
-    for area_s1, goal_s1, termination, expected in cases:
-        area = np.where(interior, 0, -1).astype(np.int64)
-        area[s1] = area_s1
-        local_goal = np.zeros(w * w, dtype=np.uint8)
-        local_goal[s1] = goal_s1
-        out = run_options(room, opt_action, area, local_goal, termination,
-                          np.random.default_rng(seed), max_steps=2, tau0=0.2)  # fmt: skip
-        assert out["option_steps"][0] == expected, (area_s1, goal_s1, termination)
-        # intra-option update of step 1 (U = 0 either way: (2,1) is fresh)
-        assert out["Q"][s0, RIGHT] == pytest.approx(-0.02) and out["Q"][s0, 4] == pytest.approx(
-            -0.02
-        )
-        if expected == 2:
-            assert out["collisions"][0] == 1  # the option's DOWN at (2,1)

@@ -1,15 +1,21 @@
-"""skill_acceptance (SPEC §4): "optimal" stops acquisition only when the greedy policy is
-optimal in every free cell that can reach the goal, checked against BFS; "no_revisit" and
-"shortest" stop earlier."""
+"""skillpaper.engine.skills: the skills acquired in the 5 x 5 rooms (Sec. IV-A, SPEC §4) reach
+the goal without revisits and carry the invariant feature of their walk; the skill sources;
+and skill_acceptance: "optimal" stops acquisition only when the greedy policy is optimal in
+every free cell that can reach the goal, checked against BFS; "no_revisit" and "shortest"
+stop earlier."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from skillpaper import PaperConfig, prepare_trial
+from skillpaper import (
+    PaperConfig,
+    invariant_feature,
+    prepare_trial,
+)
 from skillpaper.engine.environment import DOWN, LEFT, RIGHT, UP
-from skillpaper.engine.skills import optimal_action_share, policy_is_optimal
+from skillpaper.engine.skills import feature_sequence, optimal_action_share, policy_is_optimal
 
 
 def _hand_optimal_policy(room):
@@ -86,3 +92,66 @@ def test_optimal_acceptance_without_shared_rooms_checks_skills_along_their_path(
         assert policy_is_optimal(sk.policy, sk.room)
     for sk in trial.skills:  # the skills: a shortest rollout
         assert sk.length == sk.room.shortest_path_length()
+
+
+SEED = 0
+
+
+def walk_is_clean(room, actions):
+    """The final cell of ``actions`` from (1,1), whether it revisits a cell or collides."""
+    s, seen, clean = room.start_state, {room.start_state}, True
+    for a in actions:
+        s2, collided = room.step(s, int(a))
+        clean &= not collided and s2 not in seen
+        seen.add(s2)
+        s = s2
+    return room.cell(s), clean
+
+
+def test_acquired_skills_reach_the_goal_without_revisits(paper_config, paper_trial):
+    """Sec. IV-A / SPEC §4: each skill's A_L, walked in its acquisition room from (1,1),
+    ends at (5,5) without revisiting a cell; M_L is the invariant feature of that walk."""
+    assert len(paper_trial.skills) == paper_config.n_skills
+    for sk in paper_trial.skills:
+        assert sk.room.size == 5 and len(sk.room.obstacles) == paper_config.skill_room_obstacles
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 5) and clean
+        assert sk.length >= sk.room.shortest_path_length() == 8
+        states, _ = sk.room.walk(sk.actions)
+        xi = feature_sequence(sk.room, states)
+        assert sk.M == pytest.approx(invariant_feature(xi), rel=1e-12)  # SPEC §3 split
+        assert 1 <= sk.episodes <= paper_config.skill_episodes
+        # the stored greedy policy reproduces A_L
+        s, acts = sk.room.start_state, []
+        for _ in range(sk.length):
+            acts.append(int(sk.policy[s]))
+            s, _ = sk.room.step(s, acts[-1])
+        assert acts == list(sk.actions) and s == sk.room.goal_state
+
+
+def test_shortest_acceptance_gives_shortest_skills():
+    cfg = PaperConfig(skill_acceptance="shortest")
+    trial = prepare_trial(cfg, seed=5, trial=1)
+    for sk in trial.skills:
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 5) and clean
+        assert sk.length == sk.room.shortest_path_length()
+
+
+def test_skill_sources(paper_config, paper_trial):
+    """SPEC §4 ablation: random skills keep length and M_L; other-goal skills reach (5,1)."""
+    rnd = prepare_trial(paper_config.replace(skill_source="random"), SEED, 0)
+    assert [s.length for s in rnd.skills] == [s.length for s in paper_trial.skills]
+    assert [s.M for s in rnd.skills] == [s.M for s in paper_trial.skills]
+    assert any(
+        not np.array_equal(a.actions, b.actions)
+        for a, b in zip(rnd.skills, paper_trial.skills, strict=True)
+    )
+    other = prepare_trial(paper_config.replace(skill_source="other_goal"), SEED, 0)
+    for sk in other.skills:
+        assert sk.room.goal == (5, 1)
+        end, clean = walk_is_clean(sk.room, sk.actions)
+        assert end == (5, 1) and clean
+    # the options still come from the (5,5) acquisitions
+    for a, b in zip(other.option_sources, paper_trial.skills, strict=True):
+        assert np.array_equal(a.policy, b.policy)
