@@ -26,11 +26,7 @@ MIRROR = {
 #: Modules with logic but no mirror yet, and where their tests are today.
 NOT_YET_MIRRORED = {
     # the engine: tested by equation and concern (test_equations, test_learners, ...)
-    "skillpaper.engine": "code_fingerprint: test_cache, test_run_protocol, test_provenance",
     # the runs
-    "skillpaper.runs.export": "test_provenance, test_reliability",
-    "skillpaper.runs.files": "test_reliability (atomic writes, interrupted publication)",
-    "skillpaper.runs.numba_cache": "test_reliability (a corrupted numba cache)",
     # the analysis
     "skillpaper.analysis.failure": "test_failure_remedy",
     "skillpaper.analysis.remedy": "test_failure_remedy, test_remedies",

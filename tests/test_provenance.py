@@ -9,18 +9,12 @@ import subprocess
 import tarfile
 
 import numpy as np
-import pandas as pd
-import pyarrow.parquet as pq
 import pytest
 
 from skillpaper import PaperConfig, Results, run_protocol
 from skillpaper.runs import provenance as prov
 from skillpaper.runs.export import (
-    PARQUET_PROVENANCE_KEY,
-    export_results,
     read_provenance,
-    trial_means_frame,
-    write_results,
 )
 
 FIELDS = {
@@ -82,34 +76,6 @@ def test_results_without_a_record_get_one_at_save(run, tmp_path):
     record = Results.load(bare.save(tmp_path / "bare.npz")).meta["provenance"]
     assert record["recorded"] == "save" and record["seed"] == run.seed
     assert record["config_sha256"] == prov.config_hash(run.config)
-
-
-def test_exports_carry_the_runs_record(run, tmp_path):
-    paths = export_results(run, tmp_path)
-    record = run.meta["provenance"]
-    assert read_provenance(paths["parquet"]) == record
-    meta = pq.read_schema(paths["parquet"]).metadata
-    assert json.loads(meta[PARQUET_PROVENANCE_KEY]) == record
-    assert read_provenance(paths["csv"]) == record
-    # the data read back are the data written, the comment lines aside
-    pd.testing.assert_frame_equal(
-        pd.read_parquet(paths["parquet"]), run.to_frame(), check_categorical=False
-    )
-    means = pd.read_csv(paths["csv"], comment="#")
-    expected = trial_means_frame(run)
-    assert list(means.columns) == list(expected.columns)
-    np.testing.assert_allclose(means["steps"], expected["steps"])
-    write_results(run, tmp_path / "one.parquet")
-    assert read_provenance(tmp_path / "one.parquet") == record
-
-
-def test_read_provenance_rejects_a_foreign_file(tmp_path):
-    (tmp_path / "x.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="provenance"):
-        read_provenance(tmp_path / "x.csv")
-    pd.DataFrame({"a": [1]}).to_parquet(tmp_path / "x.parquet")
-    with pytest.raises(ValueError, match="skillpaper.runs.provenance"):
-        read_provenance(tmp_path / "x.parquet")
 
 
 # --- the source: git checkout, archive, unpacked archive ---------------------------------

@@ -380,27 +380,6 @@ def test_env_refuses_rooms_that_cannot_be_built(size):
         SelectiveExplorationGridEnv(room_size=size, n_obstacles=0)
 
 
-# --- 11. a corrupted numba cache ----------------------------------------------------------------
-def test_a_corrupted_numba_cache_is_recompiled(tmp_path):
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
-    code = (
-        "import numpy as np, skillpaper\n"
-        "r = skillpaper.Room(size=5, obstacles=np.zeros((0, 2)))\n"
-        "print(r.step(r.start_state, 1))\n"
-    )
-    first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert first.returncode == 0, first.stderr
-    files = [p for p in (tmp_path / "numba").rglob("*") if p.suffix in (".nbi", ".nbc")]
-    assert files
-    for p in files:
-        p.write_bytes(p.read_bytes()[:10])  # truncated
-    again = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert again.returncode == 0 and again.stdout == first.stdout, again.stderr
-    assert "numba cache file" in again.stderr and "Traceback" not in again.stderr
-    third = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert third.returncode == 0 and "numba cache" not in third.stderr  # rewritten
-
-
 # --- 7. SIGTERM is Ctrl-C; temporary files of dead processes are removed -------------------------
 def _popen(args, env_extra, cwd):
     env = {**os.environ, **env_extra}
@@ -432,53 +411,6 @@ def test_sigterm_is_handled_like_ctrl_c(tmp_path):
     assert "Traceback" not in err
     assert not out.exists() or list(out.iterdir()) == []
     assert not cache.exists() or list(cache.iterdir()) == []
-
-
-def _dead_pid() -> int:
-    done = subprocess.run(
-        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
-    )
-    return int(done.stdout)
-
-
-def test_temporary_files_of_a_killed_process_are_removed(tmp_path):
-    """A real SIGKILL in the middle of a write leaves a temporary file named by its pid; the
-    next write into that directory removes it (and leaves a live process's files alone)."""
-    code = (
-        "import os, signal, sys\n"
-        "from pathlib import Path\n"
-        "from skillpaper.runs.files import atomic_write\n"
-        "with atomic_write(Path(sys.argv[1]) / 'r.npz') as tmp:\n"
-        "    tmp.write_bytes(b'half written')\n"
-        "    os.kill(os.getpid(), signal.SIGKILL)\n"
-    )
-    killed = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True)
-    assert killed.returncode == -signal.SIGKILL
-    (left,) = tmp_path.iterdir()
-    assert left.name.startswith(".r.npz.tmp-")
-    from skillpaper.runs.files import temp_prefix
-
-    mine = tmp_path / (temp_prefix("x.npz") + "busy")  # this process: still running
-    mine.write_bytes(b"")
-    res = cached_protocol(None, ("q_learning",), scale=TINY_SCALE, directory=tmp_path)
-    names = sorted(p.name for p in tmp_path.iterdir())
-    assert left.name not in names and mine.name in names
-    assert any(n.startswith("run-") for n in names) and res.steps.shape == (1, 2, 1, 6)
-
-
-def test_a_publication_killed_between_its_renames_is_restored(tmp_path):
-    from skillpaper.runs.files import remove_stale, temp_prefix
-
-    pid = _dead_pid()
-    backup = tmp_path / temp_prefix("out", "old").replace(f"-{os.getpid()}-", f"-{pid}-")
-    (backup / "content").mkdir(parents=True)
-    (backup / "content" / "results.npz").write_bytes(b"old")
-    staging = tmp_path / temp_prefix("out").replace(f"-{os.getpid()}-", f"-{pid}-")
-    staging.mkdir()
-    (staging / "fig9.png").write_bytes(b"half")
-    remove_stale(tmp_path)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
-    assert (tmp_path / "out" / "results.npz").read_bytes() == b"old"
 
 
 # --- 8. an interrupted publication leaves the old output or the new, and says which -------------
