@@ -28,9 +28,6 @@ NOT_YET_MIRRORED = {
     # the engine: tested by equation and concern (test_equations, test_learners, ...)
     # the runs
     # the analysis
-    "skillpaper.analysis.failure": "test_failure_remedy",
-    "skillpaper.analysis.remedy": "test_failure_remedy, test_remedies",
-    "skillpaper.analysis.rival": "test_macro_variants, test_failure_remedy",
     # the book: the verdict modules through the registry and one smoke verdict
     "skillpaper.book.rooms_figures": "the four_rooms notebook (nbmake)",
     "skillpaper.book.verdict_figures": "the notebooks (nbmake)",

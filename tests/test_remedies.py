@@ -151,17 +151,3 @@ def test_diagnostics_only_for_the_proposed_method(trial):
         run_experiment("q_learning", BASE, trial, SEED, 0, diagnostics=region)
     with pytest.raises(ValueError, match="mask of shape"):
         run_experiment("proposed", BASE, trial, SEED, 0, diagnostics=region[:-1])
-
-
-def test_corner_region(trial):
-    room = trial.room
-    mask = corner_region(room)
-    expected = {
-        room.state(x, y)
-        for x in range(11, 16)
-        for y in range(11, 16)
-        if not room.blocked[room.state(x, y)]
-    }
-    assert set(np.flatnonzero(mask)) == expected and room.state(15, 15) in expected
-    with pytest.raises(ValueError, match="side"):
-        corner_region(room, 0)
