@@ -19,6 +19,7 @@ from __future__ import annotations
 import random
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from skillpaper import PaperConfig, Room, prepare_trial
@@ -170,3 +171,42 @@ def paper_config() -> PaperConfig:
 def paper_trial(paper_config):
     """Trial 0 of master seed 0 at the paper's settings: test room, five skills, 45 options."""
     return prepare_trial(paper_config, seed=0, trial=0)
+
+
+# --- hand-made Results for the verdict rules: every method flat at a level per trial ---------
+#: The episodes and trials of :func:`make_results` (the paper's 300 episodes, eight trials).
+EPISODES = 300
+TRIALS = 8
+
+
+def make_results(levels, intrinsic=None, skill_lengths=None, episodes=EPISODES) -> Results:
+    """Results in which method i, trial j takes ``levels[i][j]`` steps in every episode and
+    the proposed method's r_int per episode of trial j is ``intrinsic[j]``."""
+    levels = np.asarray(levels, dtype=np.int32)
+    m, t = levels.shape
+    steps = np.broadcast_to(levels[:, :, None, None], (m, t, 1, episodes))
+    intr = np.full(steps.shape, np.nan)
+    if intrinsic is not None:
+        intr[METHODS.index("proposed"), :, 0, :] = intrinsic
+    return fake_results(
+        steps, intrinsic=intr, skill_lengths=skill_lengths, shortest_path=np.full(t, 28)
+    )
+
+
+def ramp(plateau: float, episodes: int = EPISODES, trials: int = TRIALS) -> np.ndarray:
+    """r_int rising linearly by about 0.5 until episode ``plateau``, flat after; a small
+    per-trial offset and rise keep the paired tests defined."""
+    e = np.arange(episodes)
+    j = np.arange(trials)[:, None]
+    return 1.0 + 0.01 * j + 0.5 * (1 + 0.05 * j) * np.minimum(e, plateau) / plateau
+
+
+def paper_order(noise: int = 0) -> np.ndarray:
+    """Q-learning 130, options 80, proposed 35 steps (+ a per-trial wobble)."""
+    wobble = noise * (np.arange(TRIALS) % 3)
+    return np.array([130 + wobble, 80 + 2 * wobble, 35 + wobble])
+
+
+def marks(card: pd.DataFrame) -> dict[str, str]:
+    """The mark of each row of a scorecard, by the row's key."""
+    return dict(zip(card["key"], card["mark"], strict=True))

@@ -15,6 +15,7 @@ from skillpaper.book.presentation import (
     CHAPTERS,
     LINKED_CHAPTERS,
     MARK_STYLE,
+    MARKS,
     fact_html,
     findings_markdown,
     mark_html,
@@ -116,3 +117,12 @@ def test_shown_formats_numbers_p_values_and_gaps():
     assert out["name"].tolist() == ["x", "True"]
     assert out["p_ab"][0] != "0.00" and "e-05" in out["p_ab"][0]
     assert table["mean"][0] == 1.25  # the input is not changed
+
+
+def test_every_mark_has_an_icon_and_a_colour():
+    from skillpaper.book.presentation import MARK_STYLE
+
+    assert set(MARK_STYLE) == set(MARKS)
+    assert len({icon for icon, _ in MARK_STYLE.values()}) == len(MARKS)
+    with pytest.raises(ValueError, match="not one of"):
+        mark_html("maybe")

@@ -10,7 +10,6 @@ from __future__ import annotations
 import ast
 import json
 import re
-import string
 from pathlib import Path
 
 import pytest
@@ -18,18 +17,11 @@ import pytest
 from skillpaper.book import interpretations as I
 from skillpaper.book import spec_items
 from skillpaper.book.presentation import (
-    BY_CONSTRUCTION,
     CHAPTERS,
-    NOT_REPRODUCED,
-    PARTLY,
-    REPRODUCED,
     findings_markdown,
 )
-from skillpaper.book.verdicts import REGISTRY, book_verdict
-from skillpaper.book.verdicts import rules as R
-from skillpaper.book.verdicts.claims import PAIRS
-from skillpaper.book.verdicts.claims_exploration import mark_counts
-from skillpaper.book.verdicts.registry import PARTS, group_entries, templates
+from skillpaper.book.verdicts import book_verdict
+from skillpaper.book.verdicts.registry import PARTS, group_entries
 from skillpaper.config import PaperConfig, field_names
 
 BOOK = Path(__file__).resolve().parent.parent / "book"
@@ -77,143 +69,6 @@ def verdict():
     return book_verdict("smoke")
 
 
-# --- the registry -------------------------------------------------------------------------
-@pytest.mark.parametrize("key", list(REGISTRY))
-def test_every_entry_renders_every_outcome_from_constructed_numbers(key):
-    e = REGISTRY[key]
-    assert e.consequence in (1, 2, 3) and e.source and e.statement
-    assert set(e.examples) == set(e.outcomes) and len(e.outcomes) >= 2
-    titles = set()
-    for outcome in e.outcomes:
-        assert e.decide(e.examples[outcome]) == outcome, (key, outcome)
-        v = e.render(e.examples[outcome])
-        for part in PARTS:
-            text = getattr(v, part)
-            assert "{" not in text and "}" not in text, (key, outcome, part)
-            if part != "headline" or e.consequence < 3:
-                assert text.strip(), (key, outcome, part)
-        assert re.search(r"\d", v.number), (key, outcome)
-        titles.add(v.title)
-    assert len(titles) == len(e.outcomes), f"{key}: one title per outcome"
-
-
-def test_every_template_belongs_to_an_entry_and_names_only_its_numbers():
-    blocks = {k: v for k, v in templates().items() if not k.startswith("claim:")}
-    assert set(blocks) == set(REGISTRY) | {"headline_counts"}
-    for key, e in REGISTRY.items():
-        fields = set()
-        for part, text in blocks[key].items():
-            head = part.split(":")[0]
-            assert head in (*PARTS, "statement"), (key, part)
-            if ":" in part:
-                assert part.split(":")[1] in e.outcomes, (key, part)
-            fields |= {f.split(":")[0] for _, f, _, _ in string.Formatter().parse(text) if f}
-        for outcome in e.outcomes:
-            assert fields <= set(e.examples[outcome]), (key, fields - set(e.examples[outcome]))
-
-
-def test_every_claim_row_renders_every_variant_from_constructed_numbers():
-    """The scorecard rows' words are templates (``## claim:<key>``): each part and variant
-    renders from constructed numbers, every row part is there, and a field the numbers lack
-    names its block."""
-    from skillpaper.book.verdicts.rows import ROW_PARTS, phrase
-
-    blocks = {k[len("claim:") :]: v for k, v in templates().items() if k.startswith("claim:")}
-    assert len(blocks) >= 18
-    for block, parts in blocks.items():
-        heads = {part.split(":")[0] for part in parts}
-        if block != "relation":
-            assert heads >= set(ROW_PARTS) - {"reading"}, (block, heads)
-        for part, text in parts.items():
-            fields = {f.split(".")[0] for _, f, _, _ in string.Formatter().parse(text) if f}
-            head, _, variant = part.partition(":")
-            out = phrase(block, head, dict.fromkeys(fields, 1.5), variant or None)
-            assert out.strip() and "{" not in out and "}" not in out, (block, part)
-            if fields:
-                with pytest.raises(KeyError, match=f"claim:{block}"):
-                    phrase(block, head, {}, variant or None)
-
-
-def test_rules_give_every_outcome():
-    assert R.fewer_significant(dict(fast=1, slow=2, p=1e-5), alpha=1e-3) == R.REPRODUCED
-    assert R.fewer_significant(dict(fast=1, slow=2, p=0.5), alpha=1e-3) == R.PARTLY
-    assert R.fewer_significant(dict(fast=3, slow=2, p=1e-5), alpha=1e-3) == R.NOT_REPRODUCED
-    assert R.share_at_least(dict(share=0.96), full=0.95, part=0.8) == R.REPRODUCED
-    assert R.share_at_least(dict(share=0.9), full=0.95, part=0.8) == R.PARTLY
-    assert R.share_at_least(dict(share=0.5), full=0.95, part=0.8) == R.NOT_REPRODUCED
-    assert R.ratios_near_one(dict(ratios=[1.01, 0.99]), close=0.05, factor=2) == R.REPRODUCED
-    assert R.ratios_near_one(dict(ratios=[1.5, 0.99]), close=0.05, factor=2) == R.PARTLY
-    assert R.ratios_near_one(dict(ratios=[0.1]), close=0.05, factor=2) == R.NOT_REPRODUCED
-    assert (
-        R.relation(dict(holds=True, share=None), robust_share=0.9, partial_share=0.5)
-        == R.REPRODUCED
-    )
-    assert R.relation(dict(holds=False, share=0.6), robust_share=0.9, partial_share=0.5) == R.PARTLY
-    assert (
-        R.relation(dict(holds=False, share=0.1), robust_share=0.9, partial_share=0.5)
-        == R.NOT_REPRODUCED
-    )
-    assert R.same_sign(dict(same=False)) == R.BY_CONSTRUCTION
-    st = dict(slope_early=1.0, slope_late=0.05, p=1e-4, onset=190, paper_onset=200, episodes=300)
-    assert R.stagnates(st, alpha=0.05, flat=0.1, tolerance=50) == R.REPRODUCED
-    assert R.stagnates({**st, "onset": 60}, alpha=0.05, flat=0.1, tolerance=50) == R.PARTLY
-    assert R.stagnates({**st, "p": 0.5}, alpha=0.05, flat=0.1, tolerance=50) == R.NOT_REPRODUCED
-    assert R.every_trial(dict(fewer=8, more=8, trials=8), most=0.5) == R.REPRODUCED
-    assert R.every_trial(dict(fewer=6, more=7, trials=8), most=0.5) == R.PARTLY
-    assert R.every_trial(dict(fewer=2, more=7, trials=8), most=0.5) == R.NOT_REPRODUCED
-    assert R.all_significant(dict(checks=[(True, 0.01), (True, 0.2)]), alpha=0.05) == R.PARTLY
-    assert R.both_and_every(dict(r2_q=0.1, lower=3, trials=8), r2=0.5) == R.NOT_REPRODUCED
-    assert R.grows(dict(q_over_p=[1, 2, 3], o_over_p=[1, 1.5, 2])) == "grows"
-    assert R.grows(dict(q_over_p=[1, 2, 3], o_over_p=[1, 0.5, 2])) == "mixed"
-    assert R.all_true(dict(a=True, b=1), keys=("a", "b")) == "yes"
-    assert R.all_true(dict(a=True, b=0), keys=("a", "b")) == "no"
-    rem = dict(picked=True, keeps_gain=True, no_worse_than_q=True)
-    assert R.how_many(dict(k=3, n=3), hits="k", total="n") == "all"
-    assert R.how_many(dict(k=1, n=3), hits="k", total="n") == "some"
-    assert R.how_many(dict(k=0, n=3), hits="k", total="n") == "none"
-    with pytest.raises(ValueError, match="between 0 and"):
-        R.how_many(dict(k=4, n=3), hits="k", total="n")
-    assert R.remedy_outcome(rem) == "fixes"
-    assert R.remedy_outcome({**rem, "keeps_gain": False}) == "loses_gain"
-    assert R.remedy_outcome({**rem, "no_worse_than_q": False}) == "still_worse"
-    assert R.remedy_outcome({**rem, "keeps_gain": False, "no_worse_than_q": False}) == "neither"
-    assert R.remedy_outcome({**rem, "picked": False}) == "no_pick"
-
-
-def test_headline_ranks_by_consequence_and_fits_six_sentences(verdict):
-    head = verdict.headline
-    ranked = [v for v in verdict.verdicts.values() if v.consequence < 3]
-    assert {v.id for v in ranked if v.consequence == 1} == {
-        "goal_fit",
-        "failure_mechanism",
-        "remedy",
-        "macro_gap",
-    }
-    positions = [head.index(v.headline) for v in sorted(ranked, key=lambda v: v.consequence)]
-    assert positions == sorted(positions)
-    assert all(v.headline in head for v in ranked)
-    assert len(re.findall(r"[.!?](?:\s|$)", re.sub(r"\d\.\d|e\.g\.|eq\.|Sec\.", "", head))) <= 6
-    goal = verdict.verdicts["goal_fit"].numbers
-    for number in (goal["c151_proposed"], goal["c151_q"], goal["random_proposed"],
-                   goal["random_q_learning"]):  # fmt: skip
-        assert f"{number:.1f}" in head
-    assert f"{goal['n_slower']} of {goal['n']}" in head
-    assert f"{verdict.verdicts['macro_gap'].numbers['gap_pct']:.0f} %" in head
-
-
-def test_every_p_value_says_its_test_runs_and_adjustment(verdict):
-    texts = [*(v.text for v in verdict.verdicts.values()), verdict.headline,
-             *(f.text for k, f in verdict.facts.items() if k.startswith("p_"))]  # fmt: skip
-    for text in texts:
-        for m in re.finditer(r"\bp (=|<|≤) ", text):
-            rest = text[m.end() : m.end() + 120]
-            assert "paired t-test over" in rest and re.search("unadjusted|Holm", rest), text
-
-
-def test_one_ci_method_is_named(verdict):
-    assert verdict.facts["ci_method"].text == "95 % percentile bootstrap CI over trials"
-
-
 def test_chapter_titles_are_the_pages_titles():
     for path in NOTEBOOKS:
         first = next(_source(c) for c in _cells(path) if c["cell_type"] == "markdown")
@@ -239,19 +94,6 @@ def test_every_glued_key_exists(verdict):
                     used += 1
                     assert f"{kind}_{key}" in glued, f"{path.name}: {kind}_{key} is not glued"
     assert used > 50
-
-
-def test_glue_wraps_every_mark_fact_and_verdict_in_a_keyed_span(verdict):
-    glued = {}
-    verdict.glue(lambda key, value, display: glued.__setitem__(key, value))
-    for key, mark in zip(verdict.card["key"], verdict.card["mark"], strict=True):
-        assert f'data-claim="{key}"' in glued[f"m_{key}"].data and mark in glued[f"m_{key}"].data
-        assert glued[f"w_{key}"] == mark
-    for key in verdict.facts:
-        assert f'data-fact="{key}"' in glued[f"f_{key}"].data
-    for key in verdict.verdicts:
-        assert f'data-verdict="{key}"' in glued[f"v_{key}"].data
-    assert 'data-verdict="headline"' in glued["v_headline"].data
 
 
 def _glue_calls(path: Path):
@@ -332,46 +174,6 @@ def test_class_one_findings_are_in_the_intro_and_discussion():
             _source(c) for c in _cells(BOOK / f"{stem}.ipynb") if c["cell_type"] == "markdown"
         )
         assert "{glue:md}`v_headline`" in md, stem
-
-
-def test_counts_are_the_cards(verdict):
-    """The shared counts are the card's marks counted here, row by row; the claims a run can
-    decide are the rows less those no run can reproduce; each list names its rows."""
-    marks = verdict.card["mark"].tolist()
-    facts = verdict.facts
-    assert set(marks) <= set(R.MARKS)
-    for key, mark in (("n_reproduced", R.REPRODUCED), ("n_partly", R.PARTLY),
-                      ("n_not", R.NOT_REPRODUCED), ("n_construction", R.BY_CONSTRUCTION)):  # fmt: skip
-        assert facts[key].value == marks.count(mark), key
-    assert facts["n_rows"].value == len(marks)
-    assert facts["n_claims"].value == len(marks) - marks.count(R.BY_CONSTRUCTION)
-    for key, mark in (("partly_list", R.PARTLY), ("not_list", R.NOT_REPRODUCED),
-                      ("construction_list", R.BY_CONSTRUCTION)):  # fmt: skip
-        claims = verdict.card.loc[verdict.card["mark"] == mark, "claim"].tolist()
-        assert facts[key].value == ("; ".join(claims) if claims else "none"), key
-    counts = mark_counts(verdict.card)
-    facts = verdict.facts
-    assert facts["n_claims"].value == counts["claims"]
-    assert facts["n_reproduced"].value == counts[REPRODUCED]
-    assert facts["n_partly"].value == counts[PARTLY]
-    assert facts["n_not"].value == counts[NOT_REPRODUCED]
-    assert facts["n_construction"].value == counts[BY_CONSTRUCTION]
-    assert verdict.card["key"].is_unique
-    assert len(verdict.findings) == len(group_entries("findings"))
-    claim_blocks = {k[len("claim:") :] for k in templates() if k.startswith("claim:")}
-    assert claim_blocks == set(verdict.card["key"]) | {"relation"}
-
-
-def test_scorecard_rows_quote_the_shared_numbers(verdict):
-    card = verdict.card.set_index("key")
-    f = {k: v.text for k, v in verdict.facts.items()}
-    assert f"episode {f['onset']}" in card.loc["stagnation", "we_find"]
-    assert f["rint_early"] in card.loc["intrinsic_rises", "we_find"]
-    for _, _, key in PAIRS:
-        assert f"share {f[f'poi_{key}']} of the trials" in card.loc[key, "we_find"], key
-    assert f["pairs_q_learning"] in card.loc["q_exhaustive", "we_find"]
-    assert f["skill_shortest_share"] in card.loc["skills_optimal", "we_find"]
-    assert f"{f['steps_q_learning']}" in card.loc["ill_fitting", "we_find"]
 
 
 def test_every_finding_links_to_its_chapter(verdict):
