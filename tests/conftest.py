@@ -117,9 +117,9 @@ def fake_results(
 SWEEP_WOBBLE = np.array([0, 3, 1, 4, 2, 5])
 
 
-def fake_sweep(levels_by_variant, field: str = "beta", values=None):
+def fake_sweep(levels_by_variant, field: str = "beta", values=None, episodes: int = 5):
     """A :class:`~skillpaper.runs.sweep.SweepResult` of hand-made runs (:func:`fake_results`,
-    three methods, six trials, one experiment, five episodes): in variant v, method i's
+    three methods, six trials, one experiment, ``episodes`` episodes): in variant v, method i's
     trial j takes ``levels_by_variant[v][i] + (i + 1) * SWEEP_WOBBLE[j]`` steps in every
     episode; variant v sets ``field`` to ``values[v]`` (default 0.5, 1.5, ...)."""
     import pandas as pd
@@ -130,7 +130,7 @@ def fake_sweep(levels_by_variant, field: str = "beta", values=None):
     results, frames, variants = [], [], []
     for v, levels in enumerate(levels_by_variant):
         per = np.array([lv + (i + 1) * SWEEP_WOBBLE for i, lv in enumerate(levels)])
-        res = fake_results(np.broadcast_to(per[:, :, None, None], (*per.shape, 1, 5)))
+        res = fake_results(np.broadcast_to(per[:, :, None, None], (*per.shape, 1, episodes)))
         results.append(res)
         variants.append({field: values[v]})
         frames.append(_trial_frame(res, v, variant_label(variants[-1]), {field: values[v]}))

@@ -29,18 +29,13 @@ NOT_YET_MIRRORED = {
     # the runs
     # the analysis
     # the book: the verdict modules through the registry and one smoke verdict
-    "skillpaper.book.rooms_figures": "the four_rooms notebook (nbmake)",
     "skillpaper.book.verdict_figures": "the notebooks (nbmake)",
-    "skillpaper.book.verdicts.ablation_page": "test_verdict (book_verdict), nbmake",
     "skillpaper.book.verdicts.beta_page": "test_verdict (book_verdict), nbmake",
     "skillpaper.book.verdicts.discussion": "test_verdict (book_verdict), nbmake",
     "skillpaper.book.verdicts.failure_page": "test_failure_remedy, nbmake",
     "skillpaper.book.verdicts.intrinsic_page": "test_verdict (book_verdict), nbmake",
     "skillpaper.book.verdicts.main_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.runs": "test_stress, test_verdict",
     "skillpaper.book.verdicts.sensitivity_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.rooms_claims": "test_verdict (rooms entries), test_rooms_example",
-    "skillpaper.book.verdicts.rooms_page": "test_verdict (rooms page tables), nbmake",
 }
 
 

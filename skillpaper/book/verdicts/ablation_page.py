@@ -23,7 +23,7 @@ def beta_table(sweep) -> pd.DataFrame:
                            "ci_low_last50": s.steps_last50_low,
                            "ci_high_last50": s.steps_last50_high,
                            "episodes_to_converge": s.to_converge,
-                           "converged": f"{s.converged} of {s.trials}"}  # fmt: skip
+                           "converged": f"{int(s.converged)} of {int(s.trials)}"}  # fmt: skip
     return pd.DataFrame.from_dict(rows, orient="index").sort_index().rename_axis("beta")
 
 
