@@ -29,7 +29,6 @@ NOT_YET_MIRRORED = {
     # the runs
     # the analysis
     # the book: the verdict modules through the registry and one smoke verdict
-    "skillpaper.book.verdicts.failure_page": "test_failure_remedy, nbmake",
     "skillpaper.book.verdicts.intrinsic_page": "test_verdict (book_verdict), nbmake",
     "skillpaper.book.verdicts.sensitivity_page": "test_verdict (book_verdict), nbmake",
 }
