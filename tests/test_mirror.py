@@ -24,14 +24,7 @@ MIRROR = {
 }
 
 #: Modules with logic but no mirror yet, and where their tests are today.
-NOT_YET_MIRRORED = {
-    # the engine: tested by equation and concern (test_equations, test_learners, ...)
-    # the runs
-    # the analysis
-    # the book: the verdict modules through the registry and one smoke verdict
-    "skillpaper.book.verdicts.intrinsic_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.sensitivity_page": "test_verdict (book_verdict), nbmake",
-}
+NOT_YET_MIRRORED: dict[str, str] = {}
 
 
 def module_name(path: Path) -> str:
