@@ -1,6 +1,7 @@
 """Faults a hostile but realistic user meets: bad output paths, read-only and full disks,
 edited cache files, numpy values in configs, settings that pass validation and then crash,
-huge counts, signals, interrupted publication, wrong actions, a corrupted numba cache.
+huge counts, signals, interrupted publication, wrong actions (a corrupted numba cache and
+the temporary files of killed processes: test_numba_cache, test_files).
 
 Read-only directories and full disks are real: a read-only (or tiny) tmpfs mounted for the
 test when running as root (root ignores file permissions), a mode-0555 directory otherwise;

@@ -1,6 +1,8 @@
-"""The rooms example of Sutton, Precup & Singh (1999): the four-rooms layout, the slip, exact
-option models and SMDP value iteration (against hand-worked cases), the hallway options, the
-claim rules, SMDP Q-learning, and that the defaults leave every learner's bits unchanged."""
+"""skillpaper.analysis.rooms_example, the rooms example of Sutton, Precup & Singh (1999): the
+four-rooms layout, the slip, the claim rules and their pinned counts, and that the defaults
+leave every learner's bits unchanged. (The option models, value iteration, the hallway
+options and learner and SMDP Q-learning: test_planning, test_hallway_options,
+test_hallway_learner, test_smdp_q_learning.)"""
 
 from __future__ import annotations
 

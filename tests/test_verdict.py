@@ -1,6 +1,8 @@
-"""One verdict for the whole book: the registry of findings (rules, templates, consequence
-classes), the scorecard and the shared numbers of :func:`skillpaper.book.verdicts.book_verdict`,
-and guards that the notebooks glue them and decide nothing themselves.
+"""One verdict for the whole book, as the notebooks use it: every glued key exists, every finding
+links to its chapter, the stress findings read the chapter's tables, and guards that the
+notebooks glue the verdict and decide nothing themselves. (The registry, the rules, the rows
+and the verdict itself have their own modules' tests: test_registry, test_rules, test_rows,
+test_book.)
 
 The checks read the notebooks' sources, the registry with constructed numbers and one
 smoke-scale verdict; the built book is checked by ``tests_browser/test_verdicts.py``."""
