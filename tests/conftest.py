@@ -19,13 +19,22 @@ from __future__ import annotations
 import random
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from skillpaper import PaperConfig, Room, prepare_trial
 from skillpaper.engine.protocol import METHODS
+from skillpaper.engine.softmax import softmax_probabilities
 from skillpaper.runs.results import Results
 
 DRAWN_OBSTACLES = ((2, 2), (4, 3), (3, 4))
+
+
+def softmax_choice(values, tau, u):
+    """The index soft-max picks for uniform ``u``: the first whose cumulative probability
+    exceeds u (inverse-CDF draw, one uniform per choice as in the kernels, Sec. IV-A)."""
+    p = softmax_probabilities(values, tau)
+    return int(min(np.searchsorted(np.cumsum(p), u, side="right"), len(p) - 1))
 
 
 def fake_results(
@@ -108,9 +117,9 @@ def fake_results(
 SWEEP_WOBBLE = np.array([0, 3, 1, 4, 2, 5])
 
 
-def fake_sweep(levels_by_variant, field: str = "beta", values=None):
+def fake_sweep(levels_by_variant, field: str = "beta", values=None, episodes: int = 5):
     """A :class:`~skillpaper.runs.sweep.SweepResult` of hand-made runs (:func:`fake_results`,
-    three methods, six trials, one experiment, five episodes): in variant v, method i's
+    three methods, six trials, one experiment, ``episodes`` episodes): in variant v, method i's
     trial j takes ``levels_by_variant[v][i] + (i + 1) * SWEEP_WOBBLE[j]`` steps in every
     episode; variant v sets ``field`` to ``values[v]`` (default 0.5, 1.5, ...)."""
     import pandas as pd
@@ -121,7 +130,7 @@ def fake_sweep(levels_by_variant, field: str = "beta", values=None):
     results, frames, variants = [], [], []
     for v, levels in enumerate(levels_by_variant):
         per = np.array([lv + (i + 1) * SWEEP_WOBBLE for i, lv in enumerate(levels)])
-        res = fake_results(np.broadcast_to(per[:, :, None, None], (*per.shape, 1, 5)))
+        res = fake_results(np.broadcast_to(per[:, :, None, None], (*per.shape, 1, episodes)))
         results.append(res)
         variants.append({field: values[v]})
         frames.append(_trial_frame(res, v, variant_label(variants[-1]), {field: values[v]}))
@@ -162,3 +171,42 @@ def paper_config() -> PaperConfig:
 def paper_trial(paper_config):
     """Trial 0 of master seed 0 at the paper's settings: test room, five skills, 45 options."""
     return prepare_trial(paper_config, seed=0, trial=0)
+
+
+# --- hand-made Results for the verdict rules: every method flat at a level per trial ---------
+#: The episodes and trials of :func:`make_results` (the paper's 300 episodes, eight trials).
+EPISODES = 300
+TRIALS = 8
+
+
+def make_results(levels, intrinsic=None, skill_lengths=None, episodes=EPISODES) -> Results:
+    """Results in which method i, trial j takes ``levels[i][j]`` steps in every episode and
+    the proposed method's r_int per episode of trial j is ``intrinsic[j]``."""
+    levels = np.asarray(levels, dtype=np.int32)
+    m, t = levels.shape
+    steps = np.broadcast_to(levels[:, :, None, None], (m, t, 1, episodes))
+    intr = np.full(steps.shape, np.nan)
+    if intrinsic is not None:
+        intr[METHODS.index("proposed"), :, 0, :] = intrinsic
+    return fake_results(
+        steps, intrinsic=intr, skill_lengths=skill_lengths, shortest_path=np.full(t, 28)
+    )
+
+
+def ramp(plateau: float, episodes: int = EPISODES, trials: int = TRIALS) -> np.ndarray:
+    """r_int rising linearly by about 0.5 until episode ``plateau``, flat after; a small
+    per-trial offset and rise keep the paired tests defined."""
+    e = np.arange(episodes)
+    j = np.arange(trials)[:, None]
+    return 1.0 + 0.01 * j + 0.5 * (1 + 0.05 * j) * np.minimum(e, plateau) / plateau
+
+
+def paper_order(noise: int = 0) -> np.ndarray:
+    """Q-learning 130, options 80, proposed 35 steps (+ a per-trial wobble)."""
+    wobble = noise * (np.arange(TRIALS) % 3)
+    return np.array([130 + wobble, 80 + 2 * wobble, 35 + wobble])
+
+
+def marks(card: pd.DataFrame) -> dict[str, str]:
+    """The mark of each row of a scorecard, by the row's key."""
+    return dict(zip(card["key"], card["mark"], strict=True))

@@ -24,49 +24,7 @@ MIRROR = {
 }
 
 #: Modules with logic but no mirror yet, and where their tests are today.
-NOT_YET_MIRRORED = {
-    # the engine: tested by equation and concern (test_equations, test_learners, ...)
-    "skillpaper.engine": "code_fingerprint: test_cache, test_run_protocol, test_provenance",
-    "skillpaper.engine.hallway_learner": "test_rooms_example",
-    "skillpaper.engine.hallway_options": "test_rooms_example",
-    "skillpaper.engine.options": "test_equations, test_option_interruption",
-    "skillpaper.engine.planning": "test_rooms_example, test_gym_env",
-    "skillpaper.engine.proposed": "test_equations, test_choices, test_remedies",
-    "skillpaper.engine.q_learning": "test_equations, test_learners",
-    "skillpaper.engine.skills": "test_learners, test_acceptance, test_choices",
-    "skillpaper.engine.smdp_q_learning": "test_rooms_example",
-    "skillpaper.engine.softmax": "test_equations, test_learners, test_reference",
-    # the runs
-    "skillpaper.runs.export": "test_provenance, test_reliability",
-    "skillpaper.runs.files": "test_reliability (atomic writes, interrupted publication)",
-    "skillpaper.runs.numba_cache": "test_reliability (a corrupted numba cache)",
-    # the analysis
-    "skillpaper.analysis.failure": "test_failure_remedy",
-    "skillpaper.analysis.remedy": "test_failure_remedy, test_remedies",
-    "skillpaper.analysis.rival": "test_macro_variants, test_failure_remedy",
-    # the book: the verdict modules through the registry and one smoke verdict
-    "skillpaper.book.rooms_figures": "the four_rooms notebook (nbmake)",
-    "skillpaper.book.verdict_figures": "the notebooks (nbmake)",
-    "skillpaper.book.verdicts.ablation_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.beta_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.book": "test_verdict (book_verdict)",
-    "skillpaper.book.verdicts.claims": "test_scorecard, test_stats",
-    "skillpaper.book.verdicts.claims_exploration": "test_scorecard, test_verdict",
-    "skillpaper.book.verdicts.claims_features": "test_scorecard",
-    "skillpaper.book.verdicts.discussion": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.failure_page": "test_failure_remedy, nbmake",
-    "skillpaper.book.verdicts.findings": "test_verdict (every entry of the registry)",
-    "skillpaper.book.verdicts.intrinsic_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.main_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.registry": "test_verdict, test_scorecard",
-    "skillpaper.book.verdicts.rows": "test_scorecard, test_verdict",
-    "skillpaper.book.verdicts.rules": "test_scorecard, test_stats, test_verdict",
-    "skillpaper.book.verdicts.runs": "test_stress, test_verdict",
-    "skillpaper.book.verdicts.sensitivity_page": "test_verdict (book_verdict), nbmake",
-    "skillpaper.book.verdicts.stress_tables": "test_stress, test_verdict",
-    "skillpaper.book.verdicts.rooms_claims": "test_verdict (rooms entries), test_rooms_example",
-    "skillpaper.book.verdicts.rooms_page": "test_verdict (rooms page tables), nbmake",
-}
+NOT_YET_MIRRORED: dict[str, str] = {}
 
 
 def module_name(path: Path) -> str:
