@@ -25,8 +25,9 @@ def p_label(p: float, n: int, adjusted: str = "unadjusted") -> str:
 
 
 def p_short(p: float, n: int, adjusted: str = "unadjusted") -> str:
-    """:func:`p_label` in the few words of the one-screen verdict."""
-    return f"{format_p(p)}, paired t-test over {n} trials, {adjusted}"
+    """The p-value of a headline sentence: the words of :func:`p_label`, so that a p-value
+    reads the same in the one-screen verdict as on every page."""
+    return p_label(p, n, adjusted)
 
 
 # --- class 1 and 2: the one-screen verdict --------------------------------------------------
@@ -149,8 +150,8 @@ def _remedy(runs: BookRuns):
             "random_proposed": v["mean_random_proposed"], "random_q": v["mean_random_q_learning"],
             "p_kept_text": one("p_kept_holm", f"keeping less than {100 * KEEP:.0f} %"),
             "p_worse_text": one("p_worse_holm", "being worse than Q-learning"),
-            "p_kept_short": f"{format_p(v['p_kept_holm'])}, paired t-test over {n} trials, Holm",
-            "p_worse_short": f"{format_p(v['p_worse_holm'])}, paired t-test over {n} trials, Holm"}  # fmt: skip
+            "p_kept_short": p_short(v["p_kept_holm"], n, "one-sided, Holm-adjusted"),
+            "p_worse_short": p_short(v["p_worse_holm"], n, "one-sided, Holm-adjusted")}  # fmt: skip
 
 
 _MACRO_EX = dict(gap=0.98, q=132.5, macro=37.1, proposed=34.7, options=49.0, p=1e-20,
