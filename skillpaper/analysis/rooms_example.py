@@ -63,7 +63,6 @@ __all__ = [
     "learning_curves_request",
     "smoothed_curve",
     "claim4_holds",
-    "claim_tables",
     "ACCURACIES",
     "run_accurate",
     "SETTINGS",
@@ -587,75 +586,6 @@ def _yes(b) -> str:
     return "holds" if b else "does not hold"
 
 
-def claim_tables(pc: dict, c4: dict | None = None) -> dict:
-    """One table a claim (Sutton, Precup & Singh's statement, our number, the verdict) from
-    :func:`planning_claims` (and :func:`claim4_holds`), as DataFrames keyed "1" ... "4"."""
-    import pandas as pd
-
-    c1, c2, c3 = pc["claim1"], pc["claim2"], pc["claim3"]
-    t = {}
-    t["1"] = pd.DataFrame(
-        [
-            ["the region of accurately valued states moves out by one cell per iteration",
-             f"accurate radius per iteration: {c1['radii'][:8]}", _yes(c1["holds"])],
-        ],
-        columns=["Sutton, Precup & Singh (1999)", "ours", "verdict"],
-    )  # fmt: skip
-    t["2"] = pd.DataFrame(
-        [
-            ["after iteration 1, every state of the rooms next to the goal is accurate",
-             f"{c2['rooms next to the goal after 1']}", _yes(c2["rooms next to the goal after 1"])],
-            ["after iteration 2, every state is accurate",
-             f"{c2['every state after 2']}", _yes(c2["every state after 2"])],
-            ["after iteration 2, a complete and optimal policy is known",
-             f"{c2['greedy optimal after 2']}", _yes(c2["greedy optimal after 2"])],
-        ],
-        columns=["Sutton, Precup & Singh (1999)", "ours", "verdict"],
-    )  # fmt: skip
-    t["3"] = pd.DataFrame(
-        [
-            ["room-to-room planning dominates by iteration 3",
-             f"{100 * c3['multi-step share at 3']:.0f} % of the valued states take a hallway "
-             "option greedily", _yes(c3["room-to-room dominates by 3"])],
-            ["a close approximation is found everywhere by iteration 4",
-             f"{c3['close everywhere by 4']}", _yes(c3["close everywhere by 4"])],
-            ["without options only the states within three steps of the goal are non-zero "
-             "(at iteration 4)", f"{c3['A: non-zero at 4 = within 3 moves']}",
-             _yes(c3["A: non-zero at 4 = within 3 moves"])],
-            ["the lower-right corner is valued at iteration 3 and overwritten at iteration 4",
-             f"V₃ = {c3['corner V3']:.3f}, V₄ = {c3['corner V4']:.3f}",
-             _yes(c3["corner overwritten at 4"])],
-        ],
-        columns=["Sutton, Precup & Singh (1999)", "ours", "verdict"],
-    )  # fmt: skip
-    if c4 is not None:
-        rf = c4["first-episode ratio to A"]
-        dec = c4["mean steps by decade"]
-        r0, r1 = c4["G2: A∪H/A ratio, first and last decade"]
-        t["4"] = pd.DataFrame(
-            [
-                ["with options the goal is reached much sooner, even in the first episode",
-                 "first episode, steps relative to A: " + ", ".join(
-                     f"{o} at {g} {rf[o, g]:.2f}" for o, g in rf),
-                 _yes(c4["much sooner in the first episode"])],
-                ["at G1 the option sets keep their advantage throughout",
-                 "mean steps by decade, A / H / A∪H: " + "; ".join(
-                     f"{dec['A', 'G1'][i]:.0f} / {dec['H', 'G1'][i]:.0f} / "
-                     f"{dec['A∪H', 'G1'][i]:.0f}" for i in range(len(c4["decades"]))),
-                 _yes(c4["G1: advantage throughout"])],
-                ["at G2, H alone is worst in the long term",
-                 f"last decade, A / H / A∪H: {dec['A', 'G2'][-1]:.1f} / "
-                 f"{dec['H', 'G2'][-1]:.1f} / {dec['A∪H', 'G2'][-1]:.1f}",
-                 _yes(c4["G2: H worst in the long term"])],
-                ["at G2, A∪H's advantage over A shrinks",
-                 f"A∪H / A: {r0:.2f} in the first decade, {r1:.2f} in the last",
-                 _yes(c4["G2: A∪H's advantage shrinks"])],
-            ],
-            columns=["Sutton, Precup & Singh (1999)", "ours", "verdict"],
-        )  # fmt: skip
-    return t
-
-
 def readings_table(results: dict):
     """Which readings make claims 1-3 hold: one row a reading of :data:`READINGS`
     (``results`` maps its names to :func:`planning_claims`)."""
@@ -667,7 +597,7 @@ def readings_table(results: dict):
         rows.append(
             {
                 "reading": name,
-                "accurate": r.accuracy,
+                "accurate": _ACC_LABEL[r.accuracy],
                 "V₀(G)": f"{r.v0_goal:g}",
                 "moves": "2/3 slip" if r.action_success < 1 else "deterministic",
                 "hallway policy": r.policy_rule.replace("_", " "),

@@ -39,6 +39,7 @@ __all__ = [
     "effects_table",
     "page_numbers",
     "table_cell",
+    "values_cell",
     "effect_text",
     "where_swept",
     "section_markdown",
@@ -267,6 +268,16 @@ def table_cell(text) -> str:
     return link_spec(str(text).replace("|", "\\|").replace("``", "`"))
 
 
+def values_cell(text) -> str:
+    """The alternatives ``text`` of a setting (comma-separated values) for a Markdown table
+    cell, each value set as code like the defaults (``False``, ``area_exit``); "any valid value"
+    and text already holding code as :func:`table_cell` gives them."""
+    text = str(text)
+    if text == "any valid value" or "`" in text:
+        return table_cell(text)
+    return ", ".join(f"`{v}`" for v in text.split(", "))
+
+
 def effect_text(field: str, effects) -> str:
     """The measured effect of the alternatives of ``field`` (rows of :func:`effects_table`
     that change it): "default <base>; <value> → <mean> (p …; ordering holds|**fails**); …",
@@ -310,7 +321,7 @@ def section_markdown(n: int, settings, fixed, effects) -> str:
     head = "| Setting | Default | Source | Alternatives |\n|---|---|---|---|\n"
     lines, effects_md = [], []
     for r in settings[settings["section"] == n].itertuples():
-        alts = table_cell(r.alternatives) + (f"; run in {where_swept(r.swept)}" if r.swept else "")
+        alts = values_cell(r.alternatives) + (f"; run in {where_swept(r.swept)}" if r.swept else "")
         lines.append(f"| `{r.field}`: {table_cell(r.doc)} | `{r.default}` | {r.source} | {alts} |")
         if r.swept:
             effects_md.append(f"- `{r.field}`: " + effect_text(r.field, effects))
@@ -340,7 +351,7 @@ def beyond_paper_markdown(settings) -> str:
         item = f"{{ref}}`§{r.section} <spec-{r.section}>`"
         lines.append(
             f"| `{r.field}`: {table_cell(r.doc)} | `{r.default}` | {item} "
-            f"| {table_cell(r.alternatives)} |"
+            f"| {values_cell(r.alternatives)} |"
         )
     lines.append(
         '| the skills as macro-actions: a learner, not a setting (`methods=("macro_actions",)`) '

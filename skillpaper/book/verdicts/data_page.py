@@ -75,6 +75,8 @@ def provenance_numbers(record: dict) -> dict:
 def _shown(key, value) -> str:
     if value is None:
         return "—"
+    if isinstance(value, bool):  # git_dirty: a word, never Python's True/False
+        return "yes" if value else "no"
     if key == "lock_sha256":
         return f"{value[:16]}…"  # the first 16 of 64 hex digits
     return str(value)

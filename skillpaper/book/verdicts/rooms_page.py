@@ -6,13 +6,15 @@ glues them). Its verdict sentences are the registry's ``"rooms"`` entries
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import pandas as pd
 
-from .registry import Verdict, group_entries
+from .registry import REGISTRY, Verdict, fill, group_entries, templates
 from .runs import RoomsRuns
 
-__all__ = ["RoomsVerdict", "rooms_verdict", "iteration_shown", "claim_shown", "readings_shown",
+__all__ = ["RoomsVerdict", "rooms_verdict", "TABLE_WORDS", "table_words", "iteration_shown",
+           "claim_numbers", "claim_frame", "claim_shown", "readings_shown",
            "margins_shown", "four_rooms_means", "four_rooms_tests", "intra_shown",
            "chapter_numbers", "stronger_text", "figure_g1", "figure_g2", "figure_learning",
            "figure_four_rooms"]  # fmt: skip
@@ -45,21 +47,69 @@ def _plain(df: pd.DataFrame):
     return df.style.hide(axis="index")
 
 
+#: The words of the chapter's claim tables and of its yes/no cells (read with the parser of
+#: ``templates.md``, :func:`skillpaper.book.verdicts.registry.templates`).
+TABLE_WORDS = Path(__file__).with_name("rooms_tables.md")
+
+
+def table_words() -> dict[str, dict[str, str]]:
+    """The blocks of :data:`TABLE_WORDS`: ``{"words": {...}, "rx_claim1": {...}, ...}``."""
+    return templates(TABLE_WORDS)
+
+
+def _word(flag) -> str:
+    return table_words()["words"]["yes" if flag else "no"]
+
+
 def iteration_shown(runs: RoomsRuns, option_set: str, goal: str, rows: int = 8):
     """:func:`skillpaper.analysis.rooms_example.iteration_table` of a pinned run, its first ``rows``
-    iterations, without the index."""
+    iterations, without the index; whether the greedy policy is optimal as yes or no."""
     from skillpaper.analysis.rooms_example import iteration_table
 
-    return _plain(iteration_table(runs.pinned["runs"][option_set, goal]).iloc[:rows])
+    table = iteration_table(runs.pinned["runs"][option_set, goal]).iloc[:rows]
+    return _plain(table.assign(**{"greedy optimal": table["greedy optimal"].map(_word)}))
+
+
+#: The condition keys of each claim table, in its rows' order.
+_CLAIM_KEYS = {"1": "C1_KEYS", "2": "C2_KEYS", "3": "C3_KEYS", "4": "C4_KEYS"}
+
+
+def claim_numbers(runs: RoomsRuns, claim: str) -> dict:
+    """The numbers of claim ``claim``'s table: those of its registry entry ``rx_claim<claim>``
+    and, for claim 4, ``g1_decades`` (the mean steps per decade at G1, "A / H / A∪H; ...")."""
+    from . import rooms_claims as _rooms_claims  # noqa: F401  (registers the entries)
+
+    numbers = dict(REGISTRY[f"rx_claim{claim}"].compute(runs).numbers)
+    if claim == "4":
+        dec = runs.claim4["mean steps by decade"]
+        numbers["g1_decades"] = "; ".join(
+            f"{a:.0f} / {h:.0f} / {ah:.0f}"
+            for a, h, ah in zip(dec["A", "G1"], dec["H", "G1"], dec["A∪H", "G1"], strict=True)
+        )
+    return numbers
+
+
+def claim_frame(claim: str, numbers: dict) -> pd.DataFrame:
+    """The table of claim ``claim`` ("1" ... "4") from its ``numbers`` (:func:`claim_numbers`):
+    one row per condition, Sutton, Precup & Singh's statement, our number and the verdict,
+    in the words of :data:`TABLE_WORDS`."""
+    from . import rooms_claims
+
+    if claim not in _CLAIM_KEYS:
+        raise ValueError(f"claim={claim!r} is not one of {tuple(_CLAIM_KEYS)}")
+    words, block = table_words()["words"], table_words()[f"rx_claim{claim}"]
+    rows = []
+    for key in getattr(rooms_claims, _CLAIM_KEYS[claim]):
+        ours = block.get(f"ours:{key}") or block[f"ours:{key}:{'yes' if numbers[key] else 'no'}"]
+        rows.append([block[f"said:{key}"], fill(ours, numbers, f"rx_claim{claim}"),
+                     words["holds" if numbers[key] else "fails"]])  # fmt: skip
+    return pd.DataFrame(rows, columns=["Sutton, Precup & Singh (1999)", "ours", "verdict"])
 
 
 def claim_shown(runs: RoomsRuns, claim: str):
-    """The table of claim ``claim`` ("1" ... "4") of :func:`skillpaper.analysis.rooms_example.claim_tables`
-    under the pinned reading."""
-    from skillpaper.analysis.rooms_example import claim_tables
-
-    c4 = runs.claim4 if claim == "4" else None
-    return _plain(claim_tables(runs.pinned, c4)[claim])
+    """The table of claim ``claim`` ("1" ... "4") under the pinned reading (:func:`claim_frame`),
+    without the index."""
+    return _plain(claim_frame(claim, claim_numbers(runs, claim)))
 
 
 def readings_shown(runs: RoomsRuns):

@@ -219,7 +219,7 @@ def _cycle_row(res, mi, t, x, trial, v, full):
         "top 3 cells %": 100 * top[:3].sum() / n,
         "out-and-back %": 100 * back / n,
         "neighbours in the cycle": int(cyc.sum()) - 1,
-        "top cell": trial.room.cell(hub),
+        "top cell": "({},{})".format(*trial.room.cell(hub)),  # the book's (x,y)
         "its actions": " ".join(
             f"{action_string([a])}{v[hub, a]}" for a in np.argsort(-v[hub]) if v[hub, a]
         ),
