@@ -155,7 +155,7 @@ class PaperConfig:
     """The invariant feature the proposed method compares (M of an execution and M_Lambda of
     a skill): eq. (1) as printed, a square root (``"sqrt"``), or its square, the quadratic form
     without the root (``"squared"``): a hypothesis about the magnitudes the paper prints
-    (-70.47, -31.25, -39.85), never a fix. SPEC §3, §10."""
+    (M = -70.47, -31.25 and -39.85), never a fix. SPEC §3, §10."""
     pinv_rcond: float = 1e-10
     """Eigenvalues below ``pinv_rcond * largest`` count as zero in the pseudo-inverse.
     SPEC §3 [choice]."""

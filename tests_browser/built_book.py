@@ -82,3 +82,26 @@ def svg_min_text(path: Path) -> tuple[float, float] | None:
     if not box or not base:
         return None
     return min(base), float(box.group(1))
+
+
+# A value as Python or numpy prints it: a number, a quoted string, True/False/None or nan.
+_LITERAL = r"""(?:[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|'[^']*'|"[^"]*"|True|False|None|nan)"""
+#: What a table cell must not read, each with its name: Python's booleans, and the reprs of a
+#: list, tuple, dict or numpy array/scalar. Python separates items with ", " (the book writes
+#: a cell as "(15,1)"); a lone "[1]" (a citation label) or "[choice]" is not a repr.
+RAW_VALUES = {
+    "a Python boolean": re.compile(r"^(?:True|False|true|false)$"),
+    "a numpy repr": re.compile(
+        r"\barray\(|\bnp\.\w+\(|dtype=|\[\s*[-+]?\d+\.\d*(?:\s+[-+]?\d+\.?\d*)+\s*\]"
+    ),
+    "a Python list": re.compile(rf"\[\s*{_LITERAL}(?:, {_LITERAL})+,?\s*\]"),
+    "a Python tuple": re.compile(rf"\(\s*{_LITERAL}(?:, {_LITERAL})+,?\s*\)|\({_LITERAL},\)"),
+    "a Python dict": re.compile(rf"\{{\s*{_LITERAL}: "),
+}
+
+
+def raw_value(text: str) -> str | None:
+    """What raw value the table cell ``text`` shows ("a Python boolean", "a Python list", ...,
+    keys of :data:`RAW_VALUES`), or ``None`` when it reads as words and numbers."""
+    text = " ".join(text.split())
+    return next((kind for kind, pat in RAW_VALUES.items() if pat.search(text)), None)

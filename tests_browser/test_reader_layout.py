@@ -9,6 +9,9 @@ width (1280 px) in headless Chromium, and each measurement is its own test:
   the page's full width and fits there (nothing hides behind a scroll edge);
 - no page shows stdout or a bare value printed by a cell (stream and text/plain outputs);
 - no table cell reads "nan", "NaN", "None", "<NA>" or "NaT";
+- no table cell reads True/False or shows a Python list, tuple or dict or a numpy repr
+  (``[0, 0, 0]``, ``(3, 3)``, ``array([...])``; :func:`built_book.raw_value`), text set as
+  code aside (a config value such as ``True`` on the Interpretations page);
 - no table header is snake_case (``prepare_ms``, ``q_learning``) unless it is set as code;
 - page heights at 1280 px: the introduction < 8,000 px, an API page < 20,000 px, every other
   page <= 10,000 px;
@@ -29,7 +32,15 @@ from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 import pytest
-from built_book import HTML, book_pages, chromium, needs_the_book, open_page, svg_min_text
+from built_book import (
+    HTML,
+    book_pages,
+    chromium,
+    needs_the_book,
+    open_page,
+    raw_value,
+    svg_min_text,
+)
 
 DESKTOP, PHONE = 1280, 390
 #: Smallest figure text on a phone, px.
@@ -90,6 +101,12 @@ _MEASURE = r"""() => {
     .filter(vis).map(e => e.innerText.trim().slice(0, 80)).filter(t => t);
   const cells = [...article.querySelectorAll('td, th')].filter(vis)
     .map(e => e.innerText.trim());
+  const plain = e => {  // a cell's text without the text set as code
+    const c = e.cloneNode(true);
+    c.querySelectorAll('code').forEach(x => x.remove());
+    return c.textContent.replace(/\s+/g, ' ').trim();
+  };
+  const values = [...article.querySelectorAll('td, th')].filter(vis).map(plain);
   const headers = [...article.querySelectorAll('th')].filter(vis)
     .filter(e => !e.querySelector('code'))
     .map(e => e.innerText.trim());
@@ -97,7 +114,7 @@ _MEASURE = r"""() => {
     'div.cell.tag_hide-input, div.cell.tag_hide-cell, div.cell.tag_hide-output').length;
   const reruns = [...article.querySelectorAll('div.admonition p.admonition-title')]
     .filter(e => /^Rerun/.test(e.innerText.trim())).length;
-  return {figures, tables, outputs, cells, headers, toggles, reruns,
+  return {figures, tables, outputs, cells, values, headers, toggles, reruns,
           height: document.documentElement.scrollHeight};
 }"""
 
@@ -153,6 +170,13 @@ def test_no_stdout(measure, page: Path):
 def test_no_missing_value_cells(measure, page: Path):
     bad = [c for c in measure(page, DESKTOP)["cells"] if c in MISSING]
     assert not bad, f"{len(bad)} table cells read {sorted(set(bad))}"
+
+
+@pytest.mark.parametrize("page", _cases("raw values"))
+def test_no_raw_python_values_in_tables(measure, page: Path):
+    bad = [f"{c[:60]!r} ({kind})" for c in measure(page, DESKTOP)["values"]
+           if (kind := raw_value(c))]  # fmt: skip
+    assert not bad, f"{len(bad)} table cells show raw Python values: {bad[:8]}"
 
 
 @pytest.mark.parametrize("page", _cases("snake_case headers"))
