@@ -34,18 +34,25 @@ def _default(fn, name: str):
     return inspect.signature(fn).parameters[name].default
 
 
-def _no(example: dict, key: str) -> dict:
-    return {**example, key: False}
+def _claim(id: str, source: str, keys: tuple[str, ...], example: dict, no: str, anchor: str,
+           **no_changes):  # fmt: skip
+    """Register a claim of Sutton, Precup & Singh as a rooms entry (chapter "four_rooms",
+    consequence class 3): it holds ("yes") when every condition of ``keys`` does
+    (:func:`rules.all_true`); ``example`` gives "yes", and the same with condition ``no``
+    False and ``no_changes`` gives "no"."""
+    return entry(id, "four_rooms", source=_SOURCE + source, consequence=3, rule=rules.all_true,
+                 keys=keys, outcomes=("yes", "no"), group="rooms", anchor=anchor,
+                 examples={"yes": example, "no": {**example, no: False, **no_changes}})  # fmt: skip
+
+
+_SOURCE = "Sutton, Precup & Singh (1999), the rooms example: "
 
 
 _C1_EX = dict(grows_by_one=True, n_one=5, n_steps=5, radii="0, 1, 2, 3, 4, 5")
 
 
-@entry("rx_claim1", "four_rooms", source="Sutton, Precup & Singh (1999), the rooms example: "
-       "value iteration with the primitive actions A at G1 (pinned reading)", consequence=3,
-       rule=rules.all_true, keys=C1_KEYS, outcomes=("yes", "no"), group="rooms",
-       examples={"yes": _C1_EX, "no": {**_no(_C1_EX, "grows_by_one"), "n_one": 0}},
-       anchor="sec-rx-g1")  # fmt: skip
+@_claim("rx_claim1", "value iteration with the primitive actions A at G1 (pinned reading)",
+        C1_KEYS, _C1_EX, "grows_by_one", "sec-rx-g1", n_one=0)  # fmt: skip
 def _claim1(runs: RoomsRuns):
     c1 = runs.pinned["claim1"]
     return dict(grows_by_one=c1["holds"], n_one=sum(s == 1 for s in c1["steps"]),
@@ -56,11 +63,8 @@ _C2_EX = dict(near_after_1=True, everywhere_after_2=True, optimal_after_2=True, 
               near_of=56, all_n=104, n_free=104)  # fmt: skip
 
 
-@entry("rx_claim2", "four_rooms", source="Sutton, Precup & Singh (1999), the rooms example: "
-       "value iteration with the hallway options H at G1 (pinned reading)", consequence=3,
-       rule=rules.all_true, keys=C2_KEYS, outcomes=("yes", "no"), group="rooms",
-       examples={"yes": _C2_EX, "no": {**_no(_C2_EX, "everywhere_after_2"), "all_n": 49}},
-       anchor="sec-rx-g1")  # fmt: skip
+@_claim("rx_claim2", "value iteration with the hallway options H at G1 (pinned reading)",
+        C2_KEYS, _C2_EX, "everywhere_after_2", "sec-rx-g1", all_n=49)  # fmt: skip
 def _claim2(runs: RoomsRuns):
     from skillpaper.analysis.rooms_example import G1, adjacent_rooms_mask, run_accurate
 
@@ -77,11 +81,8 @@ _C3_EX = dict(dominates=True, close_by_4=True, a_within_3=True, corner_overwritt
               share_pct=79.0, close_n=104, n_free=104, corner_v3=0.311, corner_v4=0.378)  # fmt: skip
 
 
-@entry("rx_claim3", "four_rooms", source="Sutton, Precup & Singh (1999), the rooms example: "
-       "value iteration with A ∪ H at G2 (pinned reading)", consequence=3,
-       rule=rules.all_true, keys=C3_KEYS, outcomes=("yes", "no"), group="rooms",
-       examples={"yes": _C3_EX, "no": {**_no(_C3_EX, "close_by_4"), "close_n": 3}},
-       anchor="sec-rx-g2")  # fmt: skip
+@_claim("rx_claim3", "value iteration with A ∪ H at G2 (pinned reading)", C3_KEYS, _C3_EX,
+        "close_by_4", "sec-rx-g2", close_n=3)  # fmt: skip
 def _claim3(runs: RoomsRuns):
     from skillpaper.analysis.rooms_example import run_accurate
 
@@ -100,11 +101,8 @@ _C4_EX = dict(sooner=True, g1_throughout=True, g2_h_worst=True, g2_shrinks=True,
               last_ah=37.4, r_first=0.18, r_last=0.99, runs=20, episodes=10_000)  # fmt: skip
 
 
-@entry("rx_claim4", "four_rooms", source="Sutton, Precup & Singh (1999), the rooms example: "
-       "SMDP Q-learning with A, H and A ∪ H at G1 and G2", consequence=3,
-       rule=rules.all_true, keys=C4_KEYS, outcomes=("yes", "no"), group="rooms",
-       examples={"yes": _C4_EX, "no": {**_no(_C4_EX, "g2_h_worst"), "last_h": 30.0}},
-       anchor="sec-rx-learning")  # fmt: skip
+@_claim("rx_claim4", "SMDP Q-learning with A, H and A ∪ H at G1 and G2", C4_KEYS, _C4_EX,
+        "g2_h_worst", "sec-rx-learning", last_h=30.0)  # fmt: skip
 def _claim4(runs: RoomsRuns):
     from skillpaper.analysis.rooms_example import LEARNING_SCALES
 
@@ -126,11 +124,8 @@ _C5_EX = dict(falls=True, within_tol=True, first_pct=42.5, final_pct=2.1, rises=
               steps=300_000, tol_pct=5)  # fmt: skip
 
 
-@entry("rx_claim5", "four_rooms", source="Sutton, Precup & Singh (1999), the rooms example: "
-       "intra-option learning of the option values of A ∪ H at G2 under random behaviour",
-       consequence=3, rule=rules.all_true, keys=C5_KEYS, outcomes=("yes", "no"),
-       group="rooms", anchor="sec-rx-intra",
-       examples={"yes": _C5_EX, "no": {**_no(_C5_EX, "within_tol"), "final_pct": 9.0}})  # fmt: skip
+@_claim("rx_claim5", "intra-option learning of the option values of A ∪ H at G2 under random "
+        "behaviour", C5_KEYS, _C5_EX, "within_tol", "sec-rx-intra", final_pct=9.0)  # fmt: skip
 def _claim5(runs: RoomsRuns):
     from skillpaper.analysis.rooms_example import claim5_holds
 

@@ -226,44 +226,29 @@ class RoomsRuns:
     def pinned(self) -> dict:
         return self.readings["pinned"]
 
-    @functools.cached_property
-    def margins(self) -> dict:
-        from skillpaper.analysis.rooms_example import readings_margins
+    #: The other runs, each an attribute computed on first use by a function of
+    #: :mod:`skillpaper.analysis.rooms_example` (``rx``) from the runs before it:
+    #: ``name: (function, its arguments as a function of the instance and rx)``.
+    _DERIVED = {
+        "margins": ("readings_margins", lambda self, rx: ()),
+        "curves": ("learning_curves", lambda self, rx: (self.scale.name,)),
+        "claim4": ("claim4_holds", lambda self, rx: (self.curves,)),
+        "study": ("four_rooms_study", lambda self, rx: (self.scale.name,)),
+        "orderings": ("four_rooms_orderings", lambda self, rx: (self.study,)),
+        "intra": ("intra_option_values", lambda self, rx: (rx.INTRA_STEPS[self.scale.name],)),
+        "claim5": ("claim5_holds", lambda self, rx: (self.intra["errors"],)),
+    }
 
-        return readings_margins()
+    def __getattr__(self, name: str):
+        """A run of :data:`_DERIVED`, computed on first use and kept on the instance."""
+        if name not in RoomsRuns._DERIVED:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        from skillpaper.analysis import rooms_example as rx
 
-    @functools.cached_property
-    def curves(self) -> dict:
-        from skillpaper.analysis.rooms_example import learning_curves
+        function, args = RoomsRuns._DERIVED[name]
+        value = getattr(rx, function)(*args(self, rx))
+        setattr(self, name, value)
+        return value
 
-        return learning_curves(self.scale.name)
-
-    @functools.cached_property
-    def claim4(self) -> dict:
-        from skillpaper.analysis.rooms_example import claim4_holds
-
-        return claim4_holds(self.curves)
-
-    @functools.cached_property
-    def study(self) -> dict:
-        from skillpaper.analysis.rooms_example import four_rooms_study
-
-        return four_rooms_study(self.scale.name)
-
-    @functools.cached_property
-    def orderings(self) -> list:
-        from skillpaper.analysis.rooms_example import four_rooms_orderings
-
-        return four_rooms_orderings(self.study)
-
-    @functools.cached_property
-    def intra(self) -> dict:
-        from skillpaper.analysis.rooms_example import INTRA_STEPS, intra_option_values
-
-        return intra_option_values(INTRA_STEPS[self.scale.name])
-
-    @functools.cached_property
-    def claim5(self) -> dict:
-        from skillpaper.analysis.rooms_example import claim5_holds
-
-        return claim5_holds(self.intra["errors"])
+    def __dir__(self):
+        return sorted({*super().__dir__(), *RoomsRuns._DERIVED})
