@@ -32,7 +32,7 @@ import numpy as np
 
 from skillpaper.config import PaperConfig
 from skillpaper.engine.proposed import DIAGNOSTICS
-from skillpaper.runs.cache import at_scale, cache_dir, cache_key
+from skillpaper.runs.cache import at_scale, cache_dir, cache_path, run_request
 from skillpaper.runs.scale import Scale
 
 __all__ = [
@@ -77,12 +77,14 @@ def episode_windows(episodes: int) -> list[tuple[int, int]]:
     return [(a, b) for a, b in zip(cuts, cuts[1:], strict=False) if b > a]
 
 
-def _cache_path(config, trials, experiments, seed, scale_name, directory) -> tuple[Path, str]:
-    # the protocol run's key (config, scale, seed, version, engine source) with the columns
-    # of the diagnostics path
-    base = cache_key(config, ("proposed",), trials, experiments, seed)
+def _cache_path(request: dict, scale, directory) -> tuple[Path, str]:
+    """The file of the diagnostics run of the protocol ``request`` (:func:`run_request`) and its
+    key: the protocol run's key (config, scale, seed, version, engine source) with the columns
+    of the diagnostics path, ``diag-<scale>-<key>.npz`` beside the protocol run's file."""
+    run_file = cache_path(directory or cache_dir(), scale, request)
+    base = run_file.stem.rsplit("-", 1)[1]  # the protocol run's key (cache_key)
     key = hashlib.sha256(json.dumps([base, "diagnostics", *DIAGNOSTICS]).encode()).hexdigest()[:16]
-    return Path(directory or cache_dir()) / f"diag-{scale_name}-{key}.npz", key
+    return run_file.with_name(f"diag-{scale.name}-{key}.npz"), key
 
 
 def diagnostic_run(
@@ -99,14 +101,16 @@ def diagnostic_run(
     path, ``trials`` x ``experiments`` of the scale: ``{"diag": float64[trial, experiment,
     episode, len(DIAGNOSTICS)], "steps": int32[trial, experiment, episode], "config":
     the config run (episodes of the scale), "seed": seed}``, cached on disk (key as
-    :func:`skillpaper.runs.cache.cache_key`, written atomically). The steps are those of the
+    :func:`skillpaper.runs.cache.cache_key`, checked by :func:`~skillpaper.runs.cache.run_request`,
+    written atomically). The steps are those of the
     protocol run with the same settings and seed, bit for bit (a test checks it)."""
     from skillpaper.engine.protocol import prepare_trial, run_experiment
 
     config = PaperConfig().replace(**FAILING_GOAL) if config is None else config
     config, scale, trials, experiments = at_scale(config, scale, trials, experiments)
-    trials, experiments = int(trials), int(experiments)
-    path, key = _cache_path(config, trials, experiments, seed, scale.name, directory)
+    request = run_request(config, ("proposed",), trials, experiments, seed)  # checked first
+    trials, experiments = request["trials"], request["experiments"]
+    path, key = _cache_path(request, scale, directory)
     header = json.dumps({"key": key, "config": config.to_dict(), "seed": seed}, sort_keys=True)
     if path.exists():
         try:

@@ -553,6 +553,72 @@ class FillReport:
         )
 
 
+def _estimator(runs_todo: list, costs: dict) -> Callable:
+    """``estimate(item)``: the CPU seconds of a run or task, as measured before (the same file,
+    or the same name under older code), else a guess from its size (a task never measured
+    counts as the largest run, so it starts among the first)."""
+    by_name = {v.get("name"): v for v in costs.values() if isinstance(v, dict)}
+    runs_estimates = [run.size() * 1e-9 for run in runs_todo]
+
+    def estimate(item) -> float:
+        known = costs.get(item.filename) or by_name.get(item.name)  # same item, older code
+        if known:
+            return float(known["cpu_s"])
+        if isinstance(item, BookTask):  # never measured: among the first
+            return max(runs_estimates, default=1.0)
+        return item.size() * 1e-9
+
+    return estimate
+
+
+def _submit(pool, item, threads: int):
+    """Start the run or task ``item`` on ``threads`` threads in ``pool``."""
+    if isinstance(item, BookTask):
+        return pool.submit(_compute_task, item, threads)
+    return pool.submit(_compute, item.config.to_dict(), item.methods, item.trials,
+                       item.experiments, item.seed, threads)  # fmt: skip
+
+
+def _cost(item, run_cpu: float, run_wall: float, threads: int) -> dict:
+    """The ledger's entry of a computed run or task."""
+    return {"name": item.name, "group": item.group, "cpu_s": round(run_cpu, 3),
+            "wall_s": round(run_wall, 3), "threads": threads}  # fmt: skip
+
+
+def _run_pool(todo, workers, estimate, directory, costs, say, tally: dict) -> None:
+    """Compute ``todo`` (longest first) in ``workers`` processes; save each run as it arrives
+    and record its cost in ``costs``. ``tally`` keeps, even when interrupted, the CPU seconds
+    (``"cpu"``), the tasks done (``"tasks"``) and how many items were left (``"pending"``)."""
+    import multiprocessing
+
+    total = sum(estimate(r) for r in todo)
+    pending = {}
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        try:
+            for item in todo:  # a run that would alone outlast the others' share: every thread
+                threads = workers if estimate(item) > total / workers else 1
+                pending[_submit(pool, item, threads)] = (item, threads)
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    item, threads = pending.pop(fut)
+                    res, run_cpu, run_wall = fut.result()
+                    if isinstance(item, BookTask):
+                        tally["tasks"].append(item)
+                    else:
+                        save_or_warn(res, item.path(directory))
+                    tally["cpu"] += run_cpu
+                    costs[item.filename] = _cost(item, run_cpu, run_wall, threads)
+                    say(f"  {item.name}: {run_cpu:.1f} CPU s ({run_wall:.1f} s wall)")
+        except BaseException:
+            for fut in pending:
+                fut.cancel()
+            raise
+        finally:
+            tally["pending"] = len(pending)
+
+
 def _fill_once(
     scale: Scale | str | None = None,
     workers: int | None = None,
@@ -578,82 +644,30 @@ def _fill_once(
     say = progress or (lambda msg: None)
     todo = [r for r in runs if load_matching(r.path(directory), r.request) is None]
     costs = read_costs(scale, directory)
-    by_name = {v.get("name"): v for v in costs.values() if isinstance(v, dict)}
-
     todo_tasks = [t for t in tasks if not t.path.exists()]
-    runs_estimates = [run.size() * 1e-9 for run in todo]
-
-    def estimate(item) -> float:
-        known = costs.get(item.filename) or by_name.get(item.name)  # same item, older code
-        if known:
-            return float(known["cpu_s"])
-        if isinstance(item, BookTask):  # never measured: among the first
-            return max(runs_estimates, default=1.0)
-        return item.size() * 1e-9
-
-    todo = todo + todo_tasks
-    todo.sort(key=estimate, reverse=True)  # longest processing time first
-    total = sum(estimate(r) for r in todo)
-    cpu = 0.0
-    computed_tasks: list[BookTask] = []
+    estimate = _estimator(todo, costs)
+    todo = sorted(todo + todo_tasks, key=estimate, reverse=True)  # longest processing time first
+    tally = {"cpu": 0.0, "tasks": [], "pending": 0}
     load_before = _load()
     if todo:
         say(f"computing {len(todo) - len(todo_tasks)} of {len(runs)} book runs"
             + (f" and {len(todo_tasks)} of {len(tasks)} tasks" if todo_tasks else "")
             + f" on {workers} workers")  # fmt: skip
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            pending = {}
-            try:
-                for run in todo:
-                    threads = workers if estimate(run) > total / workers else 1
-                    if isinstance(run, BookTask):
-                        fut = pool.submit(_compute_task, run, threads)
-                    else:
-                        fut = pool.submit(_compute, run.config.to_dict(), run.methods,
-                                          run.trials, run.experiments, run.seed, threads)  # fmt: skip
-                    pending[fut] = (run, threads)
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        run, threads = pending.pop(fut)
-                        res, run_cpu, run_wall = fut.result()
-                        if isinstance(run, BookTask):
-                            computed_tasks.append(run)
-                        else:
-                            save_or_warn(res, run.path(directory))
-                        cpu += run_cpu
-                        costs[run.filename] = {
-                            "name": run.name,
-                            "group": run.group,
-                            "cpu_s": round(run_cpu, 3),
-                            "wall_s": round(run_wall, 3),
-                            "threads": threads,
-                        }
-                        say(f"  {run.name}: {run_cpu:.1f} CPU s ({run_wall:.1f} s wall)")
-            except BaseException:
-                for fut in pending:
-                    fut.cancel()
-                raise
-            finally:
-                last = read_last_fill(scale, directory)
-                if cpu > 0:
-                    last = {
-                        "computed": len(todo) - len(pending) - len(computed_tasks),
-                        "tasks": len(computed_tasks),
-                        "declared": len(runs),
-                        "workers": workers,
+        try:
+            _run_pool(todo, workers, estimate, directory, costs, say, tally)
+        finally:
+            last = read_last_fill(scale, directory)
+            if tally["cpu"] > 0:
+                last = {"computed": len(todo) - tally["pending"] - len(tally["tasks"]),
+                        "tasks": len(tally["tasks"]), "declared": len(runs), "workers": workers,
                         "wall_s": round(time.perf_counter() - wall, 3),
-                        "cpu_s": round(cpu, 3),
-                        "load_before": load_before,
-                        "load_after": _load(),
-                        "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    }
-                _write_ledger(scale, directory, costs, last)
+                        "cpu_s": round(tally["cpu"], 3),
+                        "load_before": load_before, "load_after": _load(),
+                        "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}  # fmt: skip
+            _write_ledger(scale, directory, costs, last)
     computed = [r for r in todo if not isinstance(r, BookTask)]
-    return FillReport(runs, computed, cpu, time.perf_counter() - wall, workers, computed_tasks)
+    return FillReport(runs, computed, tally["cpu"], time.perf_counter() - wall, workers,
+                      tally["tasks"])
 
 
 def fill(
