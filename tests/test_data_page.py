@@ -49,3 +49,10 @@ def test_file_and_mean_numbers(tmp_path):
 def test_citation_names_the_companion_and_the_paper():
     md = D.citation_markdown(Path(__file__).resolve().parent.parent)
     assert md.startswith("```bibtex\n@software{skillpaper,") and "@misc{masuyama_selective," in md
+
+
+def test_provenance_table_says_yes_or_no_for_a_flag():
+    table = D.provenance_table(_record(git_dirty=False)).set_index("field")
+    assert table.loc["git_dirty", "value"] == "no"
+    table = D.provenance_table(_record(git_dirty=True)).set_index("field")
+    assert table.loc["git_dirty", "value"] == "yes"

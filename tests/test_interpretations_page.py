@@ -90,5 +90,15 @@ def test_section_markdown_lists_the_sections_settings_and_effects():
 
 def test_beyond_paper_lists_the_varied_settings_under_their_items():
     md = I.beyond_paper_markdown(_settings())
-    assert "| `feature_form`: eq. (1) | `sqrt` | {ref}`§3 <spec-3>` | squared |" in md
+    assert "| `feature_form`: eq. (1) | `sqrt` | {ref}`§3 <spec-3>` | `squared` |" in md
     assert "room_size" not in md and "macro-actions" in md
+
+
+def test_values_cell_sets_each_alternative_as_code():
+    assert I.values_cell("False") == "`False`"
+    assert I.values_cell("-0.5, 0, 0.1") == "`-0.5`, `0`, `0.1`"
+    assert I.values_cell("any valid value") == "any valid value"
+    assert I.values_cell("``25``") == "`25`"  # already code: as table_cell gives it
+    md = I.section_markdown(1, _settings(), _fixed(), _effects())
+    assert any(ln.startswith("| `n_obstacles`") and "| `30`, `90`; run in [" in ln
+               for ln in md.splitlines())  # fmt: skip

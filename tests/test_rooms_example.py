@@ -526,3 +526,58 @@ def test_stronger_text_and_the_four_rooms_figure_has_four_curves_a_panel():
                    for skills_mark in ("Q-learning", "↘" if skills == "down_right" else "↗"))  # fmt: skip
     with pytest.raises(ValueError, match="skills"):
         four_rooms_curves(study, "left")
+
+
+# --- the chapter's claim tables: words from rooms_tables.md, numbers from the entries --------
+def _claim_table_numbers(claim: str, outcome: str) -> dict:
+    from skillpaper.book.verdicts.registry import REGISTRY
+
+    numbers = dict(REGISTRY[f"rx_claim{claim}"].examples[outcome])
+    if claim == "4":
+        numbers["g1_decades"] = "505 / 42 / 51; 61 / 31 / 36"
+    return numbers
+
+
+@pytest.mark.parametrize("claim", ["1", "2", "3", "4"])
+@pytest.mark.parametrize("outcome", ["yes", "no"])
+def test_claim_tables_say_each_condition_in_words_and_numbers(claim, outcome):
+    """One row per condition of the entry, in its order; the verdict is the condition's; the
+    "ours" cell is words and numbers (never True/False or a list) holding the entry's numbers."""
+    from skillpaper.book.verdicts import rooms_claims
+    from skillpaper.book.verdicts import rooms_page as rp
+
+    numbers = _claim_table_numbers(claim, outcome)
+    keys = getattr(rooms_claims, f"C{claim}_KEYS")
+    table = rp.claim_frame(claim, numbers)
+    assert list(table.columns) == ["Sutton, Precup & Singh (1999)", "ours", "verdict"]
+    assert len(table) == len(keys)
+    for key, row in zip(keys, table.itertuples(index=False), strict=True):
+        assert row.verdict == ("holds" if numbers[key] else "does not hold"), (claim, key)
+        assert row.ours not in ("True", "False") and "[" not in row.ours, (claim, key)
+        assert "{" not in row.ours and row.ours.strip(), (claim, key)
+    ours = " ".join(table["ours"])
+    n = numbers
+    checks = {"1": lambda: [f"in {n['n_one']} of the {n['n_steps']}"],
+              "2": lambda: [f"{n['all_n']} of the {n['n_free']} states"],
+              "3": lambda: [f"{n['close_n']} of the {n['n_free']} states",
+                            f"V₃ = {n['corner_v3']:.3f}"],
+              "4": lambda: [f"{n['last_h']:.1f}", "505 / 42 / 51"]}  # fmt: skip
+    for text in checks[claim]():
+        assert text in ours, (claim, text)
+
+
+def test_claim_table_words_cover_every_condition_and_no_other():
+    from skillpaper.book.verdicts import rooms_claims
+    from skillpaper.book.verdicts import rooms_page as rp
+
+    words = rp.table_words()
+    assert {"yes", "no", "holds", "fails"} <= set(words["words"])
+    for claim in "1234":
+        block = words[f"rx_claim{claim}"]
+        keys = set(getattr(rooms_claims, f"C{claim}_KEYS"))
+        assert {p.split(":")[1] for p in block} == keys, claim
+        for key in keys:
+            assert f"said:{key}" in block, (claim, key)
+            assert f"ours:{key}" in block or {f"ours:{key}:yes", f"ours:{key}:no"} <= set(block)
+    with pytest.raises(ValueError, match="claim='5'"):
+        rp.claim_frame("5", {})
