@@ -208,7 +208,13 @@ class RoomsRuns:
     computed (or read from its cache) once: the value iterations of every reading
     (:func:`skillpaper.analysis.rooms_example.planning_claims`), the readings' margins, the SMDP
     Q-learning curves, the four-rooms study of the paper's methods and the intra-option
-    learning run. The rooms entries of the registry read them."""
+    learning run. The rooms entries of the registry read them.
+
+    Attributes (each computed on first use, see ``_DERIVED``): ``readings`` and
+    ``pinned`` (its pinned reading), ``margins`` (``readings_margins()``), ``curves``
+    (``learning_curves``), ``claim4`` (``claim4_holds(curves)``), ``study``
+    (``four_rooms_study``), ``orderings`` (``four_rooms_orderings(study)``), ``intra``
+    (``intra_option_values``) and ``claim5`` (``claim5_holds(intra["errors"])``)."""
 
     def __init__(self, scale=None):
         from skillpaper.runs.scale import current_scale
@@ -240,7 +246,7 @@ class RoomsRuns:
     }
 
     def __getattr__(self, name: str):
-        """A run of :data:`_DERIVED`, computed on first use and kept on the instance."""
+        """A run of ``_DERIVED``, computed on first use and kept on the instance."""
         if name not in RoomsRuns._DERIVED:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         from skillpaper.analysis import rooms_example as rx
