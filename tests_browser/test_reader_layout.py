@@ -9,9 +9,10 @@ width (1280 px) in headless Chromium, and each measurement is its own test:
   the page's full width and fits there (nothing hides behind a scroll edge);
 - no page shows stdout or a bare value printed by a cell (stream and text/plain outputs);
 - no table cell reads "nan", "NaN", "None", "<NA>" or "NaT";
-- no table cell reads True/False or shows a Python list, tuple or dict or a numpy repr
-  (``[0, 0, 0]``, ``(3, 3)``, ``array([...])``; :func:`built_book.raw_value`), text set as
-  code aside (a config value such as ``True`` on the Interpretations page);
+- no table cell (collapsed dropdowns included) reads True/False or shows a Python list,
+  tuple or dict or a numpy repr (``[0, 0, 0]``, ``(3, 3)``, ``array([...])``;
+  :func:`built_book.raw_value`), text set as code aside (a config value such as ``True`` on
+  the Interpretations page);
 - no table header is snake_case (``prepare_ms``, ``q_learning``) unless it is set as code;
 - page heights at 1280 px: the introduction < 8,000 px, an API page < 20,000 px, every other
   page <= 10,000 px;
@@ -106,7 +107,8 @@ _MEASURE = r"""() => {
     c.querySelectorAll('code').forEach(x => x.remove());
     return c.textContent.replace(/\s+/g, ' ').trim();
   };
-  const values = [...article.querySelectorAll('td, th')].filter(vis).map(plain);
+  // every cell, those of a collapsed dropdown too: a reader opens it
+  const values = [...article.querySelectorAll('td, th')].map(plain);
   const headers = [...article.querySelectorAll('th')].filter(vis)
     .filter(e => !e.querySelector('code'))
     .map(e => e.innerText.trim());
