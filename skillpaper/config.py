@@ -261,7 +261,7 @@ class PaperConfig:
     random obstacles (Sec. IV-A), or ``"four_rooms"``, the fixed layout of the rooms example
     of Sutton, Precup & Singh (1999), 11 x 11 interior cells (room_size=11, n_obstacles=0;
     its interior walls are fixed; x = map column, y = 12 - map row, so the upper-left corner
-    is (1, 11) and the right hallway G1 is (9, 5)). Beyond the paper, SPEC §12 [choice]."""
+    is (1,11) and the right hallway G1 is (9,5)). Beyond the paper, SPEC §12 [choice]."""
     action_success: float = 1.0
     """Probability that an action moves the agent in its own direction; otherwise it moves
     in one of the other three, each with probability (1 - action_success) / 3 (Sutton,
