@@ -33,10 +33,11 @@ NUMBA_CACHE_ROOT := $(CURDIR)/.numba_cache
 export NUMBA_CACHE_DIR ?= $(NUMBA_CACHE_ROOT)/engine-$(ENGINE_FP)
 
 # Cores of the parallel steps: pytest-xdist workers, processes of the book's run sweep and
-# of the notebooks' execution.
+# of the notebooks' execution. --dist loadgroup: the tests that share a module-scoped fixture
+# run on one worker (tests/conftest.py groups them), so it is computed once, not per worker.
 # JOBS=1 runs everything in one process, one test after another.
 JOBS ?= $(shell nproc 2>/dev/null || echo 1)
-XDIST := $(if $(filter-out 1,$(JOBS)),-n $(JOBS),-p no:xdist)
+XDIST := $(if $(filter-out 1,$(JOBS)),-n $(JOBS) --dist loadgroup,-p no:xdist)
 
 .PHONY: venv lock lock-check test book browser-test bench clean distclean
 

@@ -144,6 +144,24 @@ def pytest_collection_modifyitems(config, items):
     seed = config.getoption("--shuffle")
     if seed is not None:
         random.Random(seed).shuffle(items)
+    for item in items:
+        _group_by_module_fixture(item)
+
+
+def _group_by_module_fixture(item) -> None:
+    """Put a test that uses a module-scoped fixture in the xdist group of that fixture's
+    module: under ``--dist loadgroup`` (``make test``) every test of the group runs on one
+    worker, so the fixture is computed once per session instead of once per worker (a
+    module fixture of reproduce's complete outputs takes tens of CPU seconds). Tests without
+    such a fixture are spread over the workers as before; the order does not change."""
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return
+    for name in info.names_closure:
+        for fixturedef in info.name2fixturedefs.get(name, ()):
+            if fixturedef.scope == "module":
+                item.add_marker(pytest.mark.xdist_group(f"module-fixture:{item.module.__name__}"))
+                return
 
 
 @pytest.fixture

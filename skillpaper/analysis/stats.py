@@ -384,6 +384,9 @@ def intrinsic_slopes(results: Results, split: float = 2 / 3) -> tuple[np.ndarray
 #: Trimmed share on each side for the interquartile mean.
 IQM_TRIM = 0.25
 
+#: Bootstrap resamples that :func:`iqm_curve` trims in one call.
+_IQM_CHUNK = 64
+
 
 def iqm(x: np.ndarray, axis: int | None = 0) -> np.ndarray | float:
     """Interquartile mean: the mean of the middle 50% of ``x`` along ``axis``
@@ -557,8 +560,10 @@ def iqm_curve(
     alpha = (1.0 - confidence) / 2.0
     idx = rng.integers(0, c.shape[0], size=(n_resamples, c.shape[0]))
     reps = np.empty((n_resamples, c.shape[1]))
-    for r in range(n_resamples):  # one resample at a time keeps memory at [run, episode]
-        reps[r] = sps.trim_mean(c[idx[r]], IQM_TRIM, axis=0)
+    # _IQM_CHUNK resamples at a time: one trim_mean call per chunk (not per resample) with
+    # memory at _IQM_CHUNK x [run, episode]; the same bits as one resample at a time
+    for r in range(0, n_resamples, _IQM_CHUNK):
+        reps[r : r + _IQM_CHUNK] = sps.trim_mean(c[idx[r : r + _IQM_CHUNK]], IQM_TRIM, axis=1)
     low, high = np.quantile(reps, [alpha, 1.0 - alpha], axis=0)
     return centre, low, high
 
