@@ -912,15 +912,20 @@ def intra_option_values(steps: int, seed: int = 0, reading: Reading | None = Non
     rng = np.random.default_rng(seed)
     every = steps // checkpoints
     errors = []
+    # per (action, state): the available options whose policy takes the action there; per
+    # state: the available options (looked up, not recomputed, at every step)
+    takes = [[np.flatnonzero((opts.policy[:, x] == a) & avail[:, x]) for x in range(n)]
+             for a in range(4)]  # fmt: skip
+    avail_at = [np.flatnonzero(avail[:, x]) for x in range(n)]
     s = int(rng.choice(starts))
     for t in range(steps):
         a = int(rng.integers(4))
         s2 = int(np.searchsorted(cum[a, s], rng.random() * cum[a, s, -1], side="right"))
-        idx = np.flatnonzero((opts.policy[:, s] == a) & avail[:, s])
+        idx = takes[a][s]
         if s2 == term:
             U = np.zeros(idx.size)
         else:
-            top = Q[avail[:, s2], s2].max()
+            top = Q[avail_at[s2], s2].max()
             U = (1.0 - beta[idx, s2]) * Q[idx, s2] + beta[idx, s2] * top
         count[idx, s] += 1
         Q[idx, s] += count[idx, s] ** -0.6 * (mdp.r[a, s] + GAMMA * U - Q[idx, s])
