@@ -3,7 +3,8 @@
 #   make lock   re-resolve uv.lock from pyproject.toml (UPGRADE=1: newest versions allowed)
 #   make lock-check  fail if uv.lock is out of date with pyproject.toml
 #   make test   lint + format check + unit tests + every notebook under nbmake (smoke scale),
-#               on JOBS cores (pytest-xdist; the book's smoke runs computed first, in parallel)
+#               on JOBS cores (pytest-xdist; the book's smoke runs computed first, in parallel;
+#               the notebooks run beside the unit tests)
 #   make book   build the executed Jupyter Book at paper scale into _build/html: the book's
 #               runs first (one parallel sweep on JOBS cores), then the notebooks (JOBS at
 #               once, into jupyter-book's execution cache), then Sphinx, which only reads
@@ -50,8 +51,14 @@ $(TOOLS)/bin/uv:
 # Exactly the locked set, the package itself editable; packages not in the lock are removed.
 # --locked refuses a uv.lock that is out of date with pyproject.toml (run `make lock`).
 # Redone only when pyproject.toml or uv.lock changes (or the venv is missing).
+# The packages' bytecode is compiled once here, on every core, except their own test suites
+# (a third of the source, never imported by skillpaper): uv's --compile-bytecode compiles
+# everything and costs a third more CPU. Without .pyc files every process would compile
+# what it imports again when PYTHONDONTWRITEBYTECODE is set.
 $(STAMP): pyproject.toml uv.lock | $(UV)
-	$(UV) sync $(UV_FLAGS) --locked --all-extras --compile-bytecode --python $(PYTHON)
+	$(UV) sync $(UV_FLAGS) --locked --all-extras --python $(PYTHON)
+	$(PY) -m compileall -q -j 0 -x '/tests?/' \
+		"$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" > /dev/null
 	touch $@
 
 lock: | $(UV)
@@ -67,13 +74,22 @@ test: venv
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	SKILLPAPER_SCALE=smoke $(PY) -m skillpaper.book --workers $(JOBS)
-	SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests
-	@if [ -n "$$(find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)" ]; then \
-		echo "SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book"; \
-		SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book; \
+	@# The notebooks run beside the unit tests (their output kept in a log, shown when they
+	@# end), so that the cores one phase leaves idle at its end are used by the other.
+	@nb=$$(mktemp); nbrc=0; nbpid=; \
+	trap '[ -n "$$nbpid" ] && kill $$nbpid 2>/dev/null; rm -f $$nb' INT TERM; \
+	if [ -n "$$(find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)" ]; then \
+		echo "SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book  (beside the unit tests)"; \
+		SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book > $$nb 2>&1 & nbpid=$$!; \
 	else \
 		echo "no notebooks under book/ yet: skipping nbmake"; \
-	fi
+	fi; \
+	echo "SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests"; \
+	SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests; rc=$$?; \
+	if [ -n "$$nbpid" ]; then \
+		wait $$nbpid; nbrc=$$?; echo "--- the notebooks (nbmake):"; cat $$nb; \
+	fi; \
+	rm -f $$nb; [ $$rc -eq 0 ] && [ $$nbrc -eq 0 ]
 
 # The execution cache of jupyter-book is keyed by the notebooks' code only: when the
 # package's source or the locked packages change, it is dropped so that no page shows results
