@@ -140,6 +140,11 @@ def pytest_addoption(parser):
     )
 
 
+def pytest_configure(config):
+    # registered here too, so that a run without xdist (-p no:xdist, JOBS=1) knows the mark
+    config.addinivalue_line("markers", "xdist_group(name): tests xdist runs on one worker")
+
+
 def pytest_collection_modifyitems(config, items):
     seed = config.getoption("--shuffle")
     if seed is not None:
