@@ -3,8 +3,7 @@
 #   make lock   re-resolve uv.lock from pyproject.toml (UPGRADE=1: newest versions allowed)
 #   make lock-check  fail if uv.lock is out of date with pyproject.toml
 #   make test   lint + format check + unit tests + every notebook under nbmake (smoke scale),
-#               on JOBS cores (pytest-xdist; the book's smoke runs computed first, in parallel;
-#               the notebooks run beside the unit tests)
+#               on JOBS cores (pytest-xdist; the book's smoke runs computed first, in parallel)
 #   make book   build the executed Jupyter Book at paper scale into _build/html: the book's
 #               runs first (one parallel sweep on JOBS cores), then the notebooks (JOBS at
 #               once, into jupyter-book's execution cache), then Sphinx, which only reads
@@ -74,22 +73,15 @@ test: venv
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	SKILLPAPER_SCALE=smoke $(PY) -m skillpaper.book --workers $(JOBS)
-	@# The notebooks run beside the unit tests (their output kept in a log, shown when they
-	@# end), so that the cores one phase leaves idle at its end are used by the other.
-	@nb=$$(mktemp); nbrc=0; nbpid=; \
-	trap '[ -n "$$nbpid" ] && kill $$nbpid 2>/dev/null; rm -f $$nb' INT TERM; \
-	if [ -n "$$(find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)" ]; then \
-		echo "SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book  (beside the unit tests)"; \
-		SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book > $$nb 2>&1 & nbpid=$$!; \
+	@# The notebooks run after the unit tests, not beside them: run side by side, the tests
+	@# that time a signal's effect (Ctrl-C, interrupted execution) become unreliable.
+	SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests
+	@if [ -n "$$(find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)" ]; then \
+		echo "SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book"; \
+		SKILLPAPER_SCALE=smoke SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m pytest $(XDIST) --nbmake --nbmake-timeout=600 book; \
 	else \
 		echo "no notebooks under book/ yet: skipping nbmake"; \
-	fi; \
-	echo "SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests"; \
-	SKILLPAPER_SCALE=smoke $(PY) -m pytest $(XDIST) tests; rc=$$?; \
-	if [ -n "$$nbpid" ]; then \
-		wait $$nbpid; nbrc=$$?; echo "--- the notebooks (nbmake):"; cat $$nb; \
-	fi; \
-	rm -f $$nb; [ $$rc -eq 0 ] && [ $$nbrc -eq 0 ]
+	fi
 
 # The execution cache of jupyter-book is keyed by the notebooks' code only: when the
 # package's source or the locked packages change, it is dropped so that no page shows results
