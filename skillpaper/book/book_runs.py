@@ -63,9 +63,16 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
-from skillpaper.runs.cache import STRICT_ENV, cache_dir, cache_key, load_matching, run_request, save_or_warn
 from skillpaper.config import PaperConfig
 from skillpaper.engine.protocol import METHODS
+from skillpaper.runs.cache import (
+    STRICT_ENV,
+    cache_dir,
+    cache_key,
+    load_matching,
+    run_request,
+    save_or_warn,
+)
 from skillpaper.runs.files import atomic_write
 from skillpaper.runs.scale import SCALES, Scale, current_scale
 
@@ -220,8 +227,9 @@ def _sweeps(scale: Scale, seed: int) -> Iterable[BookRun]:
     """Every variant of :data:`skillpaper.book.sweep_grids.SWEEPS`, as
     :func:`skillpaper.runs.sweep.sweep` requests it (base :class:`PaperConfig`); the Discussion's
     sweep is made of sensitivity variants."""
-    from .sweep_grids import SWEEPS
     from skillpaper.runs.sweep import expand_grid, variant_label
+
+    from .sweep_grids import SWEEPS
 
     for sw in SWEEPS.values():
         for changes in expand_grid(sw.grid):
@@ -666,8 +674,9 @@ def _fill_once(
                         "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}  # fmt: skip
             _write_ledger(scale, directory, costs, last)
     computed = [r for r in todo if not isinstance(r, BookTask)]
-    return FillReport(runs, computed, tally["cpu"], time.perf_counter() - wall, workers,
-                      tally["tasks"])
+    return FillReport(
+        runs, computed, tally["cpu"], time.perf_counter() - wall, workers, tally["tasks"]
+    )
 
 
 def fill(
@@ -730,4 +739,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     report = fill(scale, args.workers, progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(report.summary())
     return 0
-

@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from .figures import COLUMN_WIDTH, METHOD_COLORS, SMALLEST_TEXT
-from skillpaper.runs.results import Results
 from skillpaper.analysis.stats import bootstrap_band
+from skillpaper.runs.results import Results
 
+from .figures import COLUMN_WIDTH, METHOD_COLORS, SMALLEST_TEXT
 from .presentation import METHOD_LABELS
 
 __all__ = ["figure_9", "figure_10", "figure_11"]

@@ -33,7 +33,13 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from skillpaper.config import PaperConfig
-from skillpaper.engine.environment import ACTION_ARROWS, ACTION_DELTAS, ACTION_NAMES, Room, action_arrows
+from skillpaper.engine.environment import (
+    ACTION_ARROWS,
+    ACTION_DELTAS,
+    ACTION_NAMES,
+    Room,
+    action_arrows,
+)
 
 __all__ = [
     "OBSTACLE_COLOR",
@@ -971,8 +977,8 @@ def figure_2_schematic(length: int = 8, sensor_range: int = 2):
     is the same, so eq. (1) cannot tell them apart: the two experiences are identified. Drawn
     from the package's own rooms, sensors and feature (:class:`Room`,
     :func:`skillpaper.analysis.paths.make_path`); our drawing of the paper's example."""
-    from skillpaper.engine.environment import RIGHT
     from skillpaper.analysis.paths import make_path
+    from skillpaper.engine.environment import RIGHT
 
     n = length + 5
     wall_left = [(x, 4) for x in range(2, length + 4)]  # above the first corridor

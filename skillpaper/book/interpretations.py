@@ -27,7 +27,7 @@ from dataclasses import fields
 from skillpaper.analysis import sweep_stats
 from skillpaper.config import CHOICES, PaperConfig, field_doc
 
-from .spec_items import SECTIONS, link_spec, spec_label
+from .spec_items import SECTIONS, link_spec
 from .sweep_grids import SWEEPS
 
 __all__ = [

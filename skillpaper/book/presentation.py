@@ -242,7 +242,10 @@ def dropdown(title: str, markdown: str) -> str:
 def _numbered(card: pd.DataFrame):
     """``(number, row)`` of the scorecard: the claims 1, 2, ..., then the rows that cannot be
     reproduced by construction, C1, C2, ..."""
-    for prefix, part in (("", card[card["mark"] != BY_CONSTRUCTION]), ("C", card[card["mark"] == BY_CONSTRUCTION])):
+    for prefix, part in (
+        ("", card[card["mark"] != BY_CONSTRUCTION]),
+        ("C", card[card["mark"] == BY_CONSTRUCTION]),
+    ):
         for i, r in enumerate(part.itertuples(index=False), start=1):
             yield f"{prefix}{i}", r
 

@@ -10,8 +10,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
-from .figures import COLUMN_WIDTH
 from skillpaper.analysis.rooms_example import OPTION_SETS, smoothed_curve
+
+from .figures import COLUMN_WIDTH
 
 __all__ = ["value_panels", "learning_panels", "four_rooms_curves", "SET_COLORS"]
 

@@ -98,6 +98,7 @@ def figure_size(runs, sides):
     """Mean steps per episode over the mean shortest path in each room side of ``sides``, one
     panel per side, stacked."""
     from skillpaper.analysis.stress import LEARNERS4
+
     from .verdicts.stress_tables import LABELS
 
     fig = Figure(figsize=(COLUMN_WIDTH, 2.3 * len(sides)), layout="constrained")
@@ -139,6 +140,7 @@ def figure_robust(results):
     from matplotlib.ticker import NullFormatter
 
     from skillpaper.analysis import stats
+
     from .presentation import METHOD_LABELS
 
     scores = results.steps.mean(axis=-1) / results.shortest_path[None, :, None]

@@ -6,8 +6,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from skillpaper.book.figures import COLUMN_WIDTH, METHOD_COLORS, VARIANT_COLORS
-from skillpaper.book.sweep_grids import BETA_GRID
 from skillpaper.book.presentation import count_noun
+from skillpaper.book.sweep_grids import BETA_GRID
+
 from .ablation_page import beta_shown, beta_table, converge_change
 
 __all__ = ["beta_page"]

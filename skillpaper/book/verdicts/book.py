@@ -20,8 +20,9 @@ import numpy as np
 import pandas as pd
 
 from skillpaper.analysis import sweep_stats
-from skillpaper.book import presentation
 from skillpaper.analysis.stats import converged, paired_tests, trial_statistic
+from skillpaper.book import presentation
+
 from . import findings as _findings  # noqa: F401  (registers the entries)
 from . import rooms_claims as _rooms_claims  # noqa: F401  (registers the rooms entries)
 from .claims import PAIRS, _pair, intrinsic_trend, pair_improvement
@@ -52,9 +53,9 @@ def _onset_text(onset: float) -> str:
 
 
 def _facts(runs: BookRuns, card: pd.DataFrame) -> dict[str, Fact]:
-    from skillpaper.book.sweep_grids import SWEEPS
     from skillpaper.analysis.stats import summary_table
     from skillpaper.analysis.stress import ROOM_SIDES
+    from skillpaper.book.sweep_grids import SWEEPS
 
     r = runs.results
     out: dict[str, Fact] = {}

@@ -18,6 +18,7 @@ from skillpaper.analysis.stats import (
     probability_of_improvement,
     trial_statistic,
 )
+
 from . import rules
 from .rows import (
     ALPHA,

@@ -10,6 +10,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from skillpaper.analysis.paths import PAPER_M, figure_4_relations
+
 from . import rules
 from .rows import (
     MAGNITUDE_CLOSE,

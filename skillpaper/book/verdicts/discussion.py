@@ -7,8 +7,9 @@ import numpy as np
 import pandas as pd
 
 from skillpaper.analysis import sweep_stats
-from skillpaper.config import corner_path_length
 from skillpaper.analysis.stats import paired_tests, trial_statistic
+from skillpaper.config import corner_path_length
+
 from .rows import _paired_p
 
 __all__ = ["p_value_variants", "singular_skills"]
@@ -117,7 +118,11 @@ def discussion_numbers(runs) -> dict:
                d_sweep_first=100 * float(ps["first"].mean()),
                d_sweep_second=100 * float(ps["second_numbers"].mean()))  # fmt: skip
     sw = sweep(grid=[{}, *VARIANTS.values()], scale=runs.scale, seed=runs.seed, progress=False)
-    order, order50, versus = sweep_stats.ordering(sw, "mean_steps"), sweep_stats.ordering(sw, "last50_steps"), sweep_stats.versus(sw)
+    order, order50, versus = (
+        sweep_stats.ordering(sw, "mean_steps"),
+        sweep_stats.ordering(sw, "last50_steps"),
+        sweep_stats.versus(sw),
+    )
     out["d_base_prop"] = float(versus.loc[0, "mean"])
     for name, changes in VARIANTS.items():
         i = sw.index(**changes)

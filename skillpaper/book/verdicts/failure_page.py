@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skillpaper.analysis import stats
 from skillpaper.analysis.stress import GOAL_PLACEMENTS
 from skillpaper.book.presentation import format_p
+
 from .runs import BookRuns, trial_means
 
 __all__ = ["variant_shown", "mechanism_tables", "mechanism_shown", "development_shown",

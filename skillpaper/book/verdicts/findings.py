@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from skillpaper.analysis import sweep_stats
-from skillpaper.analysis import stats
+from skillpaper.analysis import stats, sweep_stats
 from skillpaper.book.presentation import format_p
+
 from . import rules
 from .registry import entry
 from .runs import BookRuns, mean_steps, trial_means
@@ -122,7 +122,14 @@ _REMEDY_EX = dict(picked=True, keeps_gain=True, no_worse_than_q=True, pick="temp
                  "no_pick": {**_REMEDY_EX, "picked": False}},
        anchor="sec-remedy")  # fmt: skip
 def _remedy(runs: BookRuns):
-    from skillpaper.analysis.remedy import CANDIDATES, KEEP, TEST_SEED, development_table, pick_remedy, remedy_verdict
+    from skillpaper.analysis.remedy import (
+        CANDIDATES,
+        KEEP,
+        TEST_SEED,
+        development_table,
+        pick_remedy,
+        remedy_verdict,
+    )
 
     dev = runs.development
     pick = pick_remedy(development_table(dev))["pick"]

@@ -11,8 +11,8 @@ from matplotlib.figure import Figure
 
 from skillpaper.analysis import sweep_stats
 from skillpaper.book.figures import COLUMN_WIDTH, METHOD_COLORS, VARIANT_COLORS, variant_name
-from skillpaper.book.presentation import shown as shown_table
 from skillpaper.book.presentation import format_p
+from skillpaper.book.presentation import shown as shown_table
 
 __all__ = ["intrinsic_page"]
 

@@ -85,7 +85,12 @@ def main_numbers(runs) -> dict:
 
 
 def _exploration_numbers(runs) -> dict:
-    from skillpaper.analysis.exploration import DIAGONAL_BAND, free_cells, start_distances, trial_rooms
+    from skillpaper.analysis.exploration import (
+        DIAGONAL_BAND,
+        free_cells,
+        start_distances,
+        trial_rooms,
+    )
 
     r, explore = runs.results, runs.explore
     rooms = trial_rooms(r.config, r.trials, seed=r.seed)
@@ -200,8 +205,8 @@ def exploration_shown(runs) -> pd.DataFrame:
 def main_figures(runs) -> dict:
     """The chapter's figures: Figs. 9-11, the paired statistic per trial, the run-score
     distributions (and their layout, ``fig_robust_layout``) and the visit maps of trial 0."""
-    from skillpaper.book.curves import figure_9, figure_10, figure_11
     from skillpaper.analysis.exploration import DIAGONAL_BAND, trial_rooms
+    from skillpaper.book.curves import figure_9, figure_10, figure_11
     from skillpaper.book.figures import plot_paired_trials, plot_visit_maps
     from skillpaper.book.verdict_figures import figure_robust
 

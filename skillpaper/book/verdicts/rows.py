@@ -3,13 +3,13 @@ rules of :mod:`skillpaper.book.verdicts.rules`) and a few helpers of the row mak
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping
 
 import numpy as np
 
 from skillpaper.analysis.stats import paired_t
 from skillpaper.book.presentation import CHAPTERS, format_p
+
 from .rules import BY_CONSTRUCTION, CLAIM_MARKS, MARKS, NOT_REPRODUCED, PARTLY, REPRODUCED
 
 __all__ = ["COLUMNS", "PAPER_P", "ALPHA", "ROBUST_SHARE", "PARTIAL_SHARE",

@@ -108,8 +108,14 @@ class BookRuns:
         return self._runs[name]
 
     def _load(self, name: str):
+        from skillpaper.analysis.stress import (
+            GOAL_PLACEMENTS,
+            LEARNERS4,
+            NO_INTERRUPTION,
+            size_config,
+            size_scale,
+        )
         from skillpaper.runs.cache import cached_protocol
-        from skillpaper.analysis.stress import GOAL_PLACEMENTS, LEARNERS4, NO_INTERRUPTION, size_config, size_scale
 
         cfg, kw = self.config, dict(scale=self.scale, seed=self.seed)
         if name == "macro":
@@ -159,8 +165,8 @@ class BookRuns:
     def diagnostics(self) -> dict:
         """The failure's diagnostic runs at the goal (15,1) (:func:`skillpaper.analysis.failure.diagnostic_run`):
         ``{"paper": r_p as in the paper, "control": r_p = 0}``."""
-        from skillpaper.config import PaperConfig
         from skillpaper.analysis.failure import FAILING_GOAL, diagnostic_run
+        from skillpaper.config import PaperConfig
 
         ctrl = PaperConfig().replace(**FAILING_GOAL, r_p=0.0)
         return {"paper": diagnostic_run(scale=self.scale, seed=self.seed),

@@ -9,7 +9,6 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from skillpaper.analysis import sweep_stats
-from skillpaper.engine.protocol import prepare_trial, run_experiment
 from skillpaper.book.figures import (
     COLUMN_WIDTH,
     METHOD_COLORS,
@@ -20,6 +19,7 @@ from skillpaper.book.figures import (
 from skillpaper.book.presentation import METHOD_NAMES, count_noun, format_p
 from skillpaper.book.presentation import shown as shown_table
 from skillpaper.book.verdicts.registry import prose
+from skillpaper.engine.protocol import prepare_trial, run_experiment
 
 __all__ = ["sensitivity_page"]
 

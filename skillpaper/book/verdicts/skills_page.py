@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skillpaper.engine.skills import optimal_action_share
 from skillpaper.book.figures import action_string
+from skillpaper.engine.skills import optimal_action_share
 
 __all__ = ["STUDY_TRIALS", "WALL_PATHS", "study_trials", "trial_skill_table",
            "trial_skill_numbers", "skill_arrays", "skill_numbers", "common_sequences",

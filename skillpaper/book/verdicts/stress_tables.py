@@ -11,8 +11,14 @@ import numpy as np
 import pandas as pd
 
 from skillpaper.analysis import stats
+from skillpaper.analysis.stress import (
+    GOAL_PLACEMENTS,
+    LEARNERS4,
+    ROOM_SIDES,
+    goal_angle,
+    size_config,
+)
 from skillpaper.book.presentation import METHOD_LABELS, format_p
-from skillpaper.analysis.stress import GOAL_PLACEMENTS, LEARNERS4, ROOM_SIDES, goal_angle, size_config
 from skillpaper.runs.scale import Scale, current_scale
 
 from .runs import BookRuns, trial_means
