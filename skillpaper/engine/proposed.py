@@ -52,15 +52,15 @@ nothing recorded (empty arrays), the path every run takes.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .environment import _move, _odometer, _reward, _slip
 from .invariant_feature import _half_split, _invariant_feature
-from .q_learning import _max4, _q_update
+from .q_learning import _log_episode, _max4, _q_update
 from .records import (
-    EPISODES_DONE,
     FORM_SQUARED,
     ORIGIN_EPISODE,
     ORIGIN_SKILL,
@@ -150,6 +150,170 @@ def _proposed_experiment(grid, schedule, rule, skills, rng_action, rng_skill, lo
     )
 
 
+class _Memory(NamedTuple):
+    """What one experiment of the proposed method learns and works in (allocated by
+    :func:`_proposed_recorded`).
+
+    Fields
+        Q: ``float64[n_states, 4]``, the action values of eq. (4).
+        QL: ``float64[n_states, n_skills]``, the skill values Q_Lambda of eq. (5).
+        qb: ``float64[1, 4]``, the row Q(s, .) biased by eq. (8) for one selection.
+        buf: soft-max scratch.
+        xi_buf: ``float64[max T_Lambda + 1, 2]``, the readings xi of the current execution.
+        running: ``float64[2]``, the mean r_int over the experiment's skill executions so
+            far and their count (remedy ``intrinsic_centred``, SPEC §11).
+    """
+
+    Q: np.ndarray
+    QL: np.ndarray
+    qb: np.ndarray
+    buf: np.ndarray
+    xi_buf: np.ndarray
+    running: np.ndarray
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _read_sensors(xi_buf, i, s, origin, grid, rule):
+    """ "get sensor data and calculate xi" (Algorithm 1): reading i of the current execution,
+    xi = [xi_1; xi_2] in cell ``s`` (Sec. II, Sec. IV-A): xi_1 the odometer's distance from
+    ``origin`` (SPEC §2), xi_2 the sum of the range sensor readings."""
+    xi_buf[i, 0] = _odometer(s, origin, grid.width, rule.odo_metric)
+    xi_buf[i, 1] = grid.range_sum[s]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _skill_bias(QL, s_skill, lam, k, tau, rule, schedule):
+    """The bias b = beta gamma^-(t_Lambda - 1) Q_Lambda(s_Lambda, Lambda) of eq. (8) at
+    t_Lambda = k + 1; times tau / tau0 under the remedy ``bias_tempered`` (SPEC §11), so that
+    b / tau keeps its first-episode size."""
+    bias = rule.beta * schedule.gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
+    if rule.temper_bias:
+        bias = bias * (tau / schedule.tau0)
+    return bias
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _biased_action(mem, s, a_lam, bias, tau, u):
+    """ "bias Q(s, a_Lambda) by (8); select a using biased Q(s, a)" (Algorithm 1): soft-max
+    at temperature ``tau`` with the uniform draw ``u`` over Q(s, .) with ``bias`` added to
+    Q(s, a_Lambda), for this selection only (eq. (8) is not an update law)."""
+    for a in range(4):
+        mem.qb[0, a] = mem.Q[s, a]
+    mem.qb[0, a_lam] = mem.qb[0, a_lam] + bias  # eq. (8)
+    return _softmax_sample(mem.qb, 0, 4, tau, u, mem.buf)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _record_selection(diag, e, region, s, a, a_lam, bias, tau):
+    """Add one action selection to the sums of :data:`DIAGNOSTICS` in ``diag[e]``: the bias
+    b of eq. (8), b / tau, the favoured action and the region."""
+    diag[e, D_BIAS] += bias
+    diag[e, D_BIAS_TAU] += bias / tau
+    if a == a_lam:
+        diag[e, D_FAVOURED] += 1.0
+    if region[s] != 0:
+        diag[e, D_REGION] += 1.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _centred_intrinsic(r_int, running):
+    """The r_int that enters eq. (5) under the remedy ``intrinsic_centred`` (SPEC §11):
+    ``r_int`` minus the running mean ``running[0]`` over the ``running[1]`` executions so
+    far, this one included (both updated here)."""
+    running[1] += 1.0
+    running[0] += (r_int - running[0]) / running[1]
+    return r_int - running[0]
+
+
+@njit(cache=True, nogil=True)
+def _end_execution(mem, skills, lam, s_skill, k, R, s2, complete, rule, schedule):
+    """The end of an execution of skill ``lam`` from ``s_skill`` after k >= 1 steps ending in
+    ``s2``, with R_Lambda = ``R`` (eq. (6)): "calculate M and r_int by (1) and (7); update
+    Q_Lambda(s_Lambda, Lambda) by (5)" (Algorithm 1). Returns (r_int, the r_int that entered
+    eq. (5), its R_Lambda term, its bootstrap term)."""
+    r_int = _execution_reward(mem.xi_buf, k, skills.M[lam], rule, complete)  # eqs. (1), (7)
+    r_used = r_int
+    if rule.centre_intrinsic:  # remedy (SPEC §11): no constant bonus
+        r_used = _centred_intrinsic(r_int, mem.running)
+    ext, boot = _skill_update(mem.QL, mem.Q, s_skill, lam, k, R, r_used, s2, rule, schedule)
+    return r_int, r_used, ext, boot
+
+
+@njit(cache=True, nogil=True)
+def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, mem, log, recording):
+    """Episode ``e`` of Algorithm 1 (the inner "repeat"); returns (steps, extrinsic return,
+    collisions, sum of r_int, skill executions updated, destination reached).
+    ``recording`` is the pair (``diag``, ``region``) of :func:`_proposed_recorded`."""
+    diag, region = recording
+    record = diag.shape[0] > 0
+    Q, QL, xi_buf = mem.Q, mem.QL, mem.xi_buf
+    n_skills = QL.shape[1]
+    tau = _temperature(e, schedule)
+    # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
+    s = grid.start
+    lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), mem.buf)
+    s_skill = s
+    k = 0  # actions executed in the current skill; t_Lambda = k + 1
+    R = 0.0
+    origin = grid.start if rule.odo_origin == ORIGIN_EPISODE else s_skill
+    _read_sensors(xi_buf, 0, s, origin, grid, rule)
+    ret = 0.0
+    coll = 0
+    rsum = 0.0
+    nexec = 0
+    t = 0
+    while t < schedule.max_steps:
+        # --- bias Q(s, a_Lambda) by (8); select a using the biased values ---
+        a_lam = skills.actions[lam, k]
+        bias = _skill_bias(QL, s_skill, lam, k, tau, rule, schedule)  # eq. (8)
+        a = _biased_action(mem, s, a_lam, bias, tau, rng_action.random())
+        if record:
+            _record_selection(diag, e, region, s, a, a_lam, bias, tau)
+        _count_action(log.visits, log.first_tried, s, a, e)
+        # --- act; get sensor data and calculate xi; observe r_ext and s' ---
+        s2, collided = _move(grid.blocked, s, _slip(a, grid.action_success, rng_action), grid.width)
+        done = s2 == grid.goal
+        r = _reward(collided, done, grid.rewards)
+        # --- update Q(s, a) by (4) and R by (6) ---
+        _q_update(Q, s, a, r, s2, schedule.alpha, schedule.gamma)  # eq. (4)
+        R += schedule.gamma**k * r  # eq. (6), gamma^(t_Lambda - 1)
+        k += 1
+        _read_sensors(xi_buf, k, s2, origin, grid, rule)
+        ret += r
+        coll += collided
+        t += 1
+        # --- if t_Lambda = T_Lambda (or s' is the destination, or the skill was left
+        # under until_deviation): update Q_Lambda by (5), then select the next skill;
+        # at the step limit, Algorithm 1's end-of-episode update of an execution cut
+        # short (no next skill) ---
+        complete = k == skills.lengths[lam]
+        ends = complete or done or (rule.exec_rule == UNTIL_DEVIATION and a != a_lam)
+        if ends or t == schedule.max_steps:
+            r_int, r_used, ext, boot = _end_execution(
+                mem, skills, lam, s_skill, k, R, s2, complete, rule, schedule
+            )  # eqs. (1), (5)-(7)
+            if record:
+                diag[e, D_UPDATES] += 1.0
+                diag[e, D_RINT] += r_used
+                diag[e, D_EXTRINSIC] += ext
+                diag[e, D_BOOTSTRAP] += boot
+            rsum += r_int
+            nexec += 1
+            k = 0
+            R = 0.0
+            if ends and not done:
+                # select next skill Lambda' using Q_Lambda(s', .)
+                lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), mem.buf)
+                s_skill = s2
+                if rule.odo_origin == ORIGIN_SKILL:
+                    origin = s_skill
+                _read_sensors(xi_buf, 0, s2, origin, grid, rule)
+        s = s2
+        if done:
+            return t, ret, coll, rsum, nexec, True
+    return t, ret, coll, rsum, nexec, False
+
+
 @njit(cache=True, nogil=True)
 def _proposed_recorded(
     grid, schedule, rule, skills, rng_action, rng_skill, log, control, diag, region
@@ -158,113 +322,24 @@ def _proposed_recorded(
     ``diag[e, :]`` (float64, one row per episode, zeroed by the caller), with ``region``
     (uint8 per state) the cells counted by ``in_region``. A ``diag`` with no rows records
     nothing; what is recorded never changes what is learned."""
-    record = diag.shape[0] > 0
-    blocked, width, goal, rewards = grid.blocked, grid.width, grid.goal, grid.rewards
-    range_sum, start = grid.range_sum, grid.start
-    alpha, gamma, max_steps = schedule.alpha, schedule.gamma, schedule.max_steps
-    beta, odo_origin, odo_metric = rule.beta, rule.odo_origin, rule.odo_metric
-    skill_actions, skill_len, skill_M = skills.actions, skills.lengths, skills.M
-    visits, first_tried = log.visits, log.first_tried
-    n_skills = skill_len.shape[0]
-    Q = np.zeros((blocked.size, 4))  # initially Q = 0 (Sec. IV-A)
-    QL = np.full((blocked.size, n_skills), rule.qlam_init)  # Q_Lambda = 1 (Sec. IV-A)
-    qb = np.empty((1, 4))  # the biased row of eq. (8)
-    buf = np.empty(max(4, n_skills))
-    xi_buf = np.empty((skill_len.max() + 1, 2))
-    rint_mean = 0.0  # the running mean of r_int over the experiment (intrinsic_centred)
-    rint_count = 0
+    n_states, n_skills = grid.blocked.size, skills.lengths.shape[0]
+    mem = _Memory(
+        np.zeros((n_states, 4)),  # initially Q = 0 (Sec. IV-A)
+        np.full((n_states, n_skills), rule.qlam_init),  # Q_Lambda = 1 (Sec. IV-A)
+        np.empty((1, 4)),
+        np.empty(max(4, n_skills)),
+        np.empty((skills.lengths.max() + 1, 2)),
+        np.zeros(2),
+    )
     for e in range(schedule.episodes):
         if control[STOP] != 0:
             break
-        tau = _temperature(e, schedule)
-        # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
-        s = start
-        lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), buf)
-        s_skill = s
-        k = 0  # actions executed in the current skill; t_Lambda = k + 1
-        R = 0.0
-        origin = start if odo_origin == ORIGIN_EPISODE else s_skill
-        xi_buf[0, 0] = _odometer(s, origin, width, odo_metric)
-        xi_buf[0, 1] = range_sum[s]
-        ret = 0.0
-        coll = 0
-        rsum = 0.0
-        nexec = 0
-        t = 0
-        reached = False
-        while t < max_steps:
-            # --- bias Q(s, a_Lambda) by (8); select a using the biased values ---
-            for a in range(4):
-                qb[0, a] = Q[s, a]
-            a_lam = skill_actions[lam, k]
-            bias = beta * gamma ** (-k) * QL[s_skill, lam]
-            if rule.temper_bias:  # remedy (SPEC §11): b / tau keeps its first-episode size
-                bias = bias * (tau / schedule.tau0)
-            qb[0, a_lam] = qb[0, a_lam] + bias  # eq. (8)
-            a = _softmax_sample(qb, 0, 4, tau, rng_action.random(), buf)
-            if record:
-                diag[e, D_BIAS] += bias
-                diag[e, D_BIAS_TAU] += bias / tau
-                if a == a_lam:
-                    diag[e, D_FAVOURED] += 1.0
-                if region[s] != 0:
-                    diag[e, D_REGION] += 1.0
-            _count_action(visits, first_tried, s, a, e)
-            # --- act; get sensor data and calculate xi; observe r_ext and s' ---
-            s2, collided = _move(blocked, s, _slip(a, grid.action_success, rng_action), width)
-            done = s2 == goal
-            r = _reward(collided, done, rewards)
-            # --- update Q(s, a) by (4) and R by (6) ---
-            _q_update(Q, s, a, r, s2, alpha, gamma)  # eq. (4)
-            R += gamma**k * r  # eq. (6), gamma^(t_Lambda - 1)
-            k += 1
-            xi_buf[k, 0] = _odometer(s2, origin, width, odo_metric)
-            xi_buf[k, 1] = range_sum[s2]
-            ret += r
-            coll += collided
-            t += 1
-            # --- if t_Lambda = T_Lambda (or s' is the destination, or the skill was left
-            # under until_deviation): update Q_Lambda by (5), then select the next skill;
-            # at the step limit, Algorithm 1's end-of-episode update of an execution cut
-            # short (no next skill) ---
-            complete = k == skill_len[lam]
-            ends = complete or done or (rule.exec_rule == UNTIL_DEVIATION and a != a_lam)
-            if ends or t == max_steps:
-                r_int = _execution_reward(xi_buf, k, skill_M[lam], rule, complete)
-                r_used = r_int
-                if rule.centre_intrinsic:  # remedy (SPEC §11): no constant bonus
-                    rint_count += 1
-                    rint_mean += (r_int - rint_mean) / rint_count
-                    r_used = r_int - rint_mean
-                ext, boot = _skill_update(QL, Q, s_skill, lam, k, R, r_used, s2, rule, schedule)
-                if record:
-                    diag[e, D_UPDATES] += 1.0
-                    diag[e, D_RINT] += r_used
-                    diag[e, D_EXTRINSIC] += ext
-                    diag[e, D_BOOTSTRAP] += boot
-                rsum += r_int
-                nexec += 1
-                k = 0
-                R = 0.0
-                if ends and not done:
-                    # select next skill Lambda' using Q_Lambda(s', .)
-                    lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), buf)
-                    s_skill = s2
-                    if odo_origin == ORIGIN_SKILL:
-                        origin = s_skill
-                    xi_buf[0, 0] = _odometer(s2, origin, width, odo_metric)
-                    xi_buf[0, 1] = range_sum[s2]
-            s = s2
-            if done:
-                reached = True
-                break
-        if record:
+        t, ret, coll, rsum, nexec, reached = _proposed_episode(
+            e, grid, schedule, rule, skills, rng_action, rng_skill, mem, log, (diag, region)
+        )
+        if diag.shape[0] > 0:
             diag[e, D_STEPS] = t
             diag[e, D_REACHED] = 1.0 if reached else 0.0
-        log.steps[e] = t
-        log.returns[e] = ret
-        log.collisions[e] = coll
-        log.executions[e] = nexec
         log.intrinsic[e] = rsum / nexec if nexec > 0 else np.nan
-        control[EPISODES_DONE] += 1
-    return Q, QL
+        _log_episode(log, e, t, ret, coll, nexec, control)
+    return mem.Q, mem.QL
