@@ -185,6 +185,21 @@ def _check_method(method: str) -> None:
         raise ValueError(f"method {method!r} is not one of the methods {LEARNERS}")
 
 
+def _checked_control(control: np.ndarray | None) -> np.ndarray:
+    """``control``, or a fresh one if None; a clear error if it is not a kernel's control
+    array."""
+    if control is None:
+        return new_control()
+    if not (
+        isinstance(control, np.ndarray)
+        and control.dtype == np.int64
+        and control.shape == (2,)
+        and control.flags.c_contiguous
+    ):
+        raise ValueError("control must be a contiguous int64 array of shape (2,) (new_control())")
+    return control
+
+
 def run_experiment(
     method: str,
     config: PaperConfig,
@@ -225,15 +240,7 @@ def run_experiment(
     log = EpisodeLog.allocate(config.episodes, room.blocked.size)
     grid = Grid.from_room(room, config)
     schedule = Schedule.from_config(config)
-    if control is None:
-        control = new_control()
-    elif not (
-        isinstance(control, np.ndarray)
-        and control.dtype == np.int64
-        and control.shape == (2,)
-        and control.flags.c_contiguous
-    ):
-        raise ValueError("control must be a contiguous int64 array of shape (2,) (new_control())")
+    control = _checked_control(control)
     rng_action = stream(seed, trial.index, _LEARNING, experiment, _ACTION_STREAM)
     out = log._asdict()
     if method == "q_learning":
