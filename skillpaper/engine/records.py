@@ -375,7 +375,13 @@ def _count_action(visits, first_tried, s, a, e):
     """Count primitive action ``a`` taken in state ``s`` in episode ``e`` (0-based):
     ``visits[s, a] += 1``, and ``first_tried[s, a] = e + 1`` the first time (the tables of
     :class:`EpisodeLog`, zeroed at the start of the experiment). Changes nothing else: the
-    learning is the same with or without it."""
-    if visits[s, a] == 0:
-        first_tried[s, a] = e + 1
-    visits[s, a] += 1
+    learning is the same with or without it.
+
+    Branch-free on purpose: ``first_tried[s, a]`` is 0 while ``visits[s, a]`` is, so adding
+    (e + 1) exactly when ``visits[s, a] == 0`` sets it the first time and never again (the
+    same numbers as an ``if``). With the ``if``, the calling loops ran about 25 % slower per
+    step (Q-learning, measured against no counting at all; likely numba then keeps the two
+    arrays' reference counting inside the loop); branch-free, the counting costs a few %."""
+    v = visits[s, a]
+    first_tried[s, a] += (v == 0) * (e + 1)
+    visits[s, a] = v + 1
