@@ -173,46 +173,14 @@ class _Memory(NamedTuple):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _read_sensors(xi_buf, i, s, origin, grid, rule):
-    """ "get sensor data and calculate xi" (Algorithm 1): reading i of the current execution,
-    xi = [xi_1; xi_2] in cell ``s`` (Sec. II, Sec. IV-A): xi_1 the odometer's distance from
-    ``origin`` (SPEC §2), xi_2 the sum of the range sensor readings."""
-    xi_buf[i, 0] = _odometer(s, origin, grid.width, rule.odo_metric)
-    xi_buf[i, 1] = grid.range_sum[s]
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _skill_bias(QL, s_skill, lam, k, tau, rule, schedule):
+def _skill_bias(q_skill, k, tau, rule, schedule):
     """The bias b = beta gamma^-(t_Lambda - 1) Q_Lambda(s_Lambda, Lambda) of eq. (8) at
-    t_Lambda = k + 1; times tau / tau0 under the remedy ``bias_tempered`` (SPEC §11), so that
-    b / tau keeps its first-episode size."""
-    bias = rule.beta * schedule.gamma ** (-k) * QL[s_skill, lam]  # eq. (8)
+    t_Lambda = k + 1, with ``q_skill`` = Q_Lambda(s_Lambda, Lambda); times tau / tau0 under
+    the remedy ``bias_tempered`` (SPEC §11), so that b / tau keeps its first-episode size."""
+    bias = rule.beta * schedule.gamma ** (-k) * q_skill  # eq. (8)
     if rule.temper_bias:
         bias = bias * (tau / schedule.tau0)
     return bias
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _biased_action(mem, s, a_lam, bias, tau, u):
-    """ "bias Q(s, a_Lambda) by (8); select a using biased Q(s, a)" (Algorithm 1): soft-max
-    at temperature ``tau`` with the uniform draw ``u`` over Q(s, .) with ``bias`` added to
-    Q(s, a_Lambda), for this selection only (eq. (8) is not an update law)."""
-    for a in range(4):
-        mem.qb[0, a] = mem.Q[s, a]
-    mem.qb[0, a_lam] = mem.qb[0, a_lam] + bias  # eq. (8)
-    return _softmax_sample(mem.qb, 0, 4, tau, u, mem.buf)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _record_selection(diag, e, region, s, a, a_lam, bias, tau):
-    """Add one action selection to the sums of :data:`DIAGNOSTICS` in ``diag[e]``: the bias
-    b of eq. (8), b / tau, the favoured action and the region."""
-    diag[e, D_BIAS] += bias
-    diag[e, D_BIAS_TAU] += bias / tau
-    if a == a_lam:
-        diag[e, D_FAVOURED] += 1.0
-    if region[s] != 0:
-        diag[e, D_REGION] += 1.0
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -243,42 +211,51 @@ def _end_execution(mem, skills, lam, s_skill, k, R, s2, complete, rule, schedule
 def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, mem, log, recording):
     """Episode ``e`` of Algorithm 1 (the inner "repeat"); returns (steps, extrinsic return,
     collisions, sum of r_int, skill executions updated, destination reached).
-    ``recording`` is the pair (``diag``, ``region``) of :func:`_proposed_recorded`."""
+    ``recording`` is the pair (``diag``, ``region``) of :func:`_proposed_recorded`.
+
+    The per-step code stays in this loop, on arrays taken out of the records beforehand:
+    helpers that take arrays and branch cost numba's kernels time in every step (see
+    :func:`~skillpaper.engine.records._count_action`)."""
     diag, region = recording
     record = diag.shape[0] > 0
-    Q, QL, xi_buf = mem.Q, mem.QL, mem.xi_buf
-    n_skills = QL.shape[1]
+    Q, QL, qb, buf, xi_buf = mem.Q, mem.QL, mem.qb, mem.buf, mem.xi_buf
+    visits, first_tried, range_sum = log.visits, log.first_tried, grid.range_sum
+    width, metric, n_skills = grid.width, rule.odo_metric, QL.shape[1]
     tau = _temperature(e, schedule)
     # --- initialize s; select skill Lambda using Q_Lambda(s, .) ---
     s = grid.start
-    lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), mem.buf)
+    lam = _softmax_sample(QL, s, n_skills, tau, rng_skill.random(), buf)
     s_skill = s
     k = 0  # actions executed in the current skill; t_Lambda = k + 1
     R = 0.0
     origin = grid.start if rule.odo_origin == ORIGIN_EPISODE else s_skill
-    _read_sensors(xi_buf, 0, s, origin, grid, rule)
-    ret = 0.0
-    coll = 0
-    rsum = 0.0
-    nexec = 0
-    t = 0
+    xi_buf[0, 0] = _odometer(s, origin, width, metric)  # xi (Sec. II, SPEC §2)
+    xi_buf[0, 1] = range_sum[s]
+    ret, coll, rsum, nexec, t = 0.0, 0, 0.0, 0, 0
     while t < schedule.max_steps:
         # --- bias Q(s, a_Lambda) by (8); select a using the biased values ---
+        for a in range(4):
+            qb[0, a] = Q[s, a]
         a_lam = skills.actions[lam, k]
-        bias = _skill_bias(QL, s_skill, lam, k, tau, rule, schedule)  # eq. (8)
-        a = _biased_action(mem, s, a_lam, bias, tau, rng_action.random())
+        bias = _skill_bias(QL[s_skill, lam], k, tau, rule, schedule)
+        qb[0, a_lam] = qb[0, a_lam] + bias  # eq. (8), for this selection only
+        a = _softmax_sample(qb, 0, 4, tau, rng_action.random(), buf)
         if record:
-            _record_selection(diag, e, region, s, a, a_lam, bias, tau)
-        _count_action(log.visits, log.first_tried, s, a, e)
+            diag[e, D_BIAS] += bias
+            diag[e, D_BIAS_TAU] += bias / tau
+            diag[e, D_FAVOURED] += 1.0 if a == a_lam else 0.0
+            diag[e, D_REGION] += 1.0 if region[s] != 0 else 0.0
+        _count_action(visits, first_tried, s, a, e)
         # --- act; get sensor data and calculate xi; observe r_ext and s' ---
-        s2, collided = _move(grid.blocked, s, _slip(a, grid.action_success, rng_action), grid.width)
+        s2, collided = _move(grid.blocked, s, _slip(a, grid.action_success, rng_action), width)
         done = s2 == grid.goal
         r = _reward(collided, done, grid.rewards)
         # --- update Q(s, a) by (4) and R by (6) ---
         _q_update(Q, s, a, r, s2, schedule.alpha, schedule.gamma)  # eq. (4)
         R += schedule.gamma**k * r  # eq. (6), gamma^(t_Lambda - 1)
         k += 1
-        _read_sensors(xi_buf, k, s2, origin, grid, rule)
+        xi_buf[k, 0] = _odometer(s2, origin, width, metric)
+        xi_buf[k, 1] = range_sum[s2]
         ret += r
         coll += collided
         t += 1
@@ -303,11 +280,12 @@ def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, me
             R = 0.0
             if ends and not done:
                 # select next skill Lambda' using Q_Lambda(s', .)
-                lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), mem.buf)
+                lam = _softmax_sample(QL, s2, n_skills, tau, rng_skill.random(), buf)
                 s_skill = s2
                 if rule.odo_origin == ORIGIN_SKILL:
                     origin = s_skill
-                _read_sensors(xi_buf, 0, s2, origin, grid, rule)
+                xi_buf[0, 0] = _odometer(s2, origin, width, metric)
+                xi_buf[0, 1] = range_sum[s2]
         s = s2
         if done:
             return t, ret, coll, rsum, nexec, True
