@@ -194,20 +194,6 @@ def _centred_intrinsic(r_int, running):
 
 
 @njit(cache=True, nogil=True)
-def _end_execution(mem, skills, lam, s_skill, k, R, s2, complete, rule, schedule):
-    """The end of an execution of skill ``lam`` from ``s_skill`` after k >= 1 steps ending in
-    ``s2``, with R_Lambda = ``R`` (eq. (6)): "calculate M and r_int by (1) and (7); update
-    Q_Lambda(s_Lambda, Lambda) by (5)" (Algorithm 1). Returns (r_int, the r_int that entered
-    eq. (5), its R_Lambda term, its bootstrap term)."""
-    r_int = _execution_reward(mem.xi_buf, k, skills.M[lam], rule, complete)  # eqs. (1), (7)
-    r_used = r_int
-    if rule.centre_intrinsic:  # remedy (SPEC §11): no constant bonus
-        r_used = _centred_intrinsic(r_int, mem.running)
-    ext, boot = _skill_update(mem.QL, mem.Q, s_skill, lam, k, R, r_used, s2, rule, schedule)
-    return r_int, r_used, ext, boot
-
-
-@njit(cache=True, nogil=True)
 def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, mem, log, recording):
     """Episode ``e`` of Algorithm 1 (the inner "repeat"); returns (steps, extrinsic return,
     collisions, sum of r_int, skill executions updated, destination reached).
@@ -266,9 +252,12 @@ def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, me
         complete = k == skills.lengths[lam]
         ends = complete or done or (rule.exec_rule == UNTIL_DEVIATION and a != a_lam)
         if ends or t == schedule.max_steps:
-            r_int, r_used, ext, boot = _end_execution(
-                mem, skills, lam, s_skill, k, R, s2, complete, rule, schedule
-            )  # eqs. (1), (5)-(7)
+            # "calculate M and r_int by (1) and (7); update Q_Lambda by (5)" (Algorithm 1)
+            r_int = _execution_reward(xi_buf, k, skills.M[lam], rule, complete)  # (1), (7)
+            r_used = r_int
+            if rule.centre_intrinsic:  # remedy (SPEC §11): no constant bonus
+                r_used = _centred_intrinsic(r_int, mem.running)
+            ext, boot = _skill_update(QL, Q, s_skill, lam, k, R, r_used, s2, rule, schedule)
             if record:
                 diag[e, D_UPDATES] += 1.0
                 diag[e, D_RINT] += r_used
