@@ -109,3 +109,16 @@ def test_claim_table_words_cover_every_condition_and_no_other():
             assert f"ours:{key}" in block or {f"ours:{key}:yes", f"ours:{key}:no"} <= set(block)
     with pytest.raises(ValueError, match="claim='5'"):
         rp.claim_frame("5", {})
+
+
+def test_the_shown_four_rooms_tables_have_no_index_name_row():
+    """The page's tables name every column, the case and the skill set included, and have
+    no pandas index-name row."""
+    runs, _ = _runs_with_study()
+    means = rp.four_rooms_means_shown(runs)
+    tests = rp.four_rooms_tests_shown(runs)
+    assert list(means.data.columns[:2]) == ["goal, moves", "Q-learning"]
+    assert list(tests.data.columns[:2]) == ["goal, moves", "skills"]
+    for table in (means, tests):
+        html = table.to_html()
+        assert "index_name" not in html and "blank level0" not in html

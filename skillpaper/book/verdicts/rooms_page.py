@@ -15,7 +15,8 @@ from .runs import RoomsRuns
 
 __all__ = ["RoomsVerdict", "rooms_verdict", "TABLE_WORDS", "table_words", "iteration_shown",
            "claim_numbers", "claim_frame", "claim_shown", "readings_shown",
-           "margins_shown", "four_rooms_means", "four_rooms_tests", "intra_shown",
+           "margins_shown", "four_rooms_means", "four_rooms_tests", "four_rooms_means_shown",
+           "four_rooms_tests_shown", "intra_shown",
            "chapter_numbers", "stronger_text", "figure_g1", "figure_g2", "figure_learning",
            "figure_four_rooms"]  # fmt: skip
 
@@ -168,6 +169,18 @@ def four_rooms_tests(runs: RoomsRuns) -> pd.DataFrame:
                      "leads macro": "yes" if lead["lead_holds"] else "no",
                      "p vs macro": format_p(lead["p"])})  # fmt: skip
     return pd.DataFrame(rows).set_index(["goal, moves", "skills"])
+
+
+def four_rooms_means_shown(runs: RoomsRuns):
+    """:func:`four_rooms_means` as the page shows it: the case a column of its own (no index
+    name row), one decimal."""
+    return _plain(four_rooms_means(runs).reset_index()).format(precision=1)
+
+
+def four_rooms_tests_shown(runs: RoomsRuns):
+    """:func:`four_rooms_tests` as the page shows it: the case and the skill set as columns
+    (no index name row)."""
+    return _plain(four_rooms_tests(runs).reset_index())
 
 
 def intra_shown(runs: RoomsRuns):
