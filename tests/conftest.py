@@ -17,6 +17,7 @@ right, y up, SPEC §1)::
 from __future__ import annotations
 
 import random
+import signal
 
 import numpy as np
 import pandas as pd
@@ -176,6 +177,22 @@ def _group_by_module_fixture(item) -> None:
             if fixturedef.scope == "module":
                 item.add_marker(pytest.mark.xdist_group(f"module-fixture:{item.module.__name__}"))
                 return
+
+
+@pytest.fixture(autouse=True, scope="session")
+def sigint_delivered():
+    """SIGINT raises KeyboardInterrupt in the tests and in the commands they start, however
+    the test run was started. A background job of a non-interactive shell (``make test &``,
+    a CI runner) inherits SIGINT ignored, and Python then installs no handler: the tests of
+    Ctrl-C and of signals held during a cache write would test nothing. Restored at the end."""
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        yield
+        return
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # children start with SIG_DFL
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @pytest.fixture
