@@ -84,14 +84,15 @@ test: venv
 	fi
 
 # The execution cache of jupyter-book is keyed by the notebooks' code only: when the
-# package's source or the locked packages change, it is dropped so that no page shows results
-# of older code. The book's runs are computed first, all at once on JOBS cores
-# (skillpaper.book.book_runs); in strict mode a page that asks for any other run fails. Then the
-# notebooks the execution cache lacks are executed into it, JOBS at once
-# (skillpaper.book.book_execute; a failing notebook stops the build here), and Sphinx only reads
-# them (the Data page, `execution_mode: force`, is still executed by Sphinx).
+# package's source (its .py files, and the .md files that hold the verdicts' words) or the
+# locked packages change, it is dropped so that no page shows results of older code. The
+# book's runs are computed first, all at once on JOBS cores (skillpaper.book.book_runs); in
+# strict mode a page that asks for any other run fails. Then the notebooks the execution
+# cache lacks are executed into it, JOBS at once (skillpaper.book.book_execute; a failing
+# notebook stops the build here), and Sphinx only reads them (the Data page,
+# `execution_mode: force`, is still executed by Sphinx).
 book: venv
-	@fp=$$( { find skillpaper -name "*.py" | LC_ALL=C sort | xargs cat; cat uv.lock; } | sha256sum | cut -c1-16); \
+	@fp=$$( { find skillpaper -name "*.py" -o -name "*.md" | LC_ALL=C sort | xargs cat; cat uv.lock; } | sha256sum | cut -c1-16); \
 	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
 		echo "package source or uv.lock changed: dropping the execution cache and the doctrees"; \
 		rm -rf _build/.jupyter_cache _build/.doctrees _build/jupyter_execute; \
