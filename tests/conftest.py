@@ -250,3 +250,24 @@ def paper_order(noise: int = 0) -> np.ndarray:
 def marks(card: pd.DataFrame) -> dict[str, str]:
     """The mark of each row of a scorecard, by the row's key."""
     return dict(zip(card["key"], card["mark"], strict=True))
+
+
+def hand_M(readings, split):
+    """Eqs. (1)-(3) written out, apart from the engine: the halves' means, their biased
+    covariances (1/k), and the solve."""
+    a, b = np.asarray(readings[:split]), np.asarray(readings[split:])
+    mu_a, mu_b = a.mean(axis=0), b.mean(axis=0)
+    S = (a - mu_a).T @ (a - mu_a) / len(a) + (b - mu_b).T @ (b - mu_b) / len(b)
+    delta = mu_a - mu_b
+    return float(np.sqrt(delta @ np.linalg.solve(S, delta)))
+
+
+def synthetic_rooms_study(rng, level):
+    """A made-up four-rooms study: each learner's steps around its level,
+    ``{(goal, moves, method, skills): [trial, experiment, episode]}``."""
+    from skillpaper.analysis import rooms_example as rx
+
+    return {
+        (g, p, m, k): level[m] + rng.normal(0, 0.5, (12, 2, 5))
+        for g, p in rx.FOUR_ROOMS_CASES for m, k in rx.FOUR_ROOMS_LEARNERS
+    }  # fmt: skip

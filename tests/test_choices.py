@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import hand_M
 
 from skillpaper import PaperConfig, prepare_trial, run_experiment
 from skillpaper.engine.invariant_feature import half_split
@@ -17,14 +18,6 @@ from skillpaper.engine.records import PARTIAL_SEQUENCE, PARTIAL_ZERO, SkillRule
 from skillpaper.engine.skills import feature_sequence
 
 READINGS = [[0.0, 4.0], [1.0, 3.0], [2.0, 4.0], [2.0, 2.0], [3.0, 4.0]]  # k = 4 actions
-
-
-def hand_M(readings, split):
-    a, b = np.asarray(readings[:split]), np.asarray(readings[split:])
-    mu_a, mu_b = a.mean(axis=0), b.mean(axis=0)
-    S = (a - mu_a).T @ (a - mu_a) / len(a) + (b - mu_b).T @ (b - mu_b) / len(b)
-    d = mu_a - mu_b
-    return float(np.sqrt(d @ np.linalg.solve(S, d)))
 
 
 def update(split_rule, partial_rule, complete, m_skill=1.5):

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from conftest import softmax_choice
+from conftest import hand_M, softmax_choice
 
 from skillpaper import RIGHT, UP, PaperConfig
 from skillpaper.engine.environment import _reward, reward_params
@@ -49,15 +49,6 @@ def test_eq7_intrinsic_reward():
     assert _intrinsic_reward(1.3, 2.5, 2.0, 10.0) == pytest.approx(2.0 * math.exp(-0.12))
     assert _intrinsic_reward(2.5, 2.5, 2.0, 10.0) == pytest.approx(2.0)  # peak r_p at M = M_L
     assert _intrinsic_reward(7.0, 2.0, 2.0, 10.0) == _intrinsic_reward(-3.0, 2.0, 2.0, 10.0)
-
-
-def hand_M(readings, split):
-    """eq. (1)-(3) written out: means, biased covariances, solve."""
-    a, b = np.asarray(readings[:split]), np.asarray(readings[split:])
-    mu_a, mu_b = a.mean(axis=0), b.mean(axis=0)
-    S = (a - mu_a).T @ (a - mu_a) / len(a) + (b - mu_b).T @ (b - mu_b) / len(b)
-    delta = mu_a - mu_b
-    return float(np.sqrt(delta @ np.linalg.solve(S, delta)))
 
 
 @pytest.mark.parametrize(("extrinsic", "bootstrap"), [(True, True), (False, True), (True, False)])

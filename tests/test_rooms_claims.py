@@ -5,18 +5,11 @@ the pinned decisions, claim 5 follows its errors."""
 from __future__ import annotations
 
 import numpy as np
+from conftest import synthetic_rooms_study
 
 from skillpaper.analysis import rooms_example as rx
 from skillpaper.book.verdicts import rooms_claims
 from skillpaper.book.verdicts.registry import group_entries
-
-
-#: A made-up four-rooms study: each learner's steps around its level, [trial, experiment, episode].
-def _synthetic_study(rng, level):
-    return {
-        (g, p, m, k): level[m] + rng.normal(0, 0.5, (12, 2, 5))
-        for g, p in rx.FOUR_ROOMS_CASES for m, k in rx.FOUR_ROOMS_LEARNERS
-    }  # fmt: skip
 
 
 def test_the_ordering_entry_counts_the_cases_where_the_ordering_holds():
@@ -27,7 +20,7 @@ def test_the_ordering_entry_counts_the_cases_where_the_ordering_holds():
     rng = np.random.default_rng(1)
     runs = RoomsRuns("smoke")
     level = {"proposed": 10, "options": 20, "q_learning": 30, "macro_actions": 15}
-    runs.__dict__["study"] = _synthetic_study(rng, level)  # fills the cached property
+    runs.__dict__["study"] = synthetic_rooms_study(rng, level)  # fills the cached property
     e = REGISTRY["rx_ordering"]
     v = e.compute(runs)
     assert (v.outcome, v.numbers["n_hold"], v.numbers["n_lead"]) == ("all", 8, 8)
@@ -36,7 +29,7 @@ def test_the_ordering_entry_counts_the_cases_where_the_ordering_holds():
     assert means.shape == (4, 6) and len(tests) == 8
     assert (tests["paper's ordering"] == "holds").all()
     runs = RoomsRuns("smoke")
-    study = _synthetic_study(rng, level)
+    study = synthetic_rooms_study(rng, level)
     for g, p in rx.FOUR_ROOMS_CASES:  # options now beat the method, except at G2 deterministic
         if (g, p) != ("G2", 1.0):
             for k in rx.SKILL_SETS:

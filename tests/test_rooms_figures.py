@@ -6,19 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import synthetic_rooms_study
 from matplotlib.patches import Circle
 
 from skillpaper.analysis import rooms_example as rx
 from skillpaper.analysis.rooms_example import OPTION_SETS
 from skillpaper.book.rooms_figures import SET_COLORS, learning_panels, value_panels
-
-
-#: A made-up four-rooms study: each learner's steps around its level, [trial, experiment, episode].
-def _synthetic_study(rng, level):
-    return {
-        (g, p, m, k): level[m] + rng.normal(0, 0.5, (12, 2, 5))
-        for g, p in rx.FOUR_ROOMS_CASES for m, k in rx.FOUR_ROOMS_LEARNERS
-    }  # fmt: skip
 
 
 def test_stronger_text_and_the_four_rooms_figure_has_four_curves_a_panel():
@@ -29,7 +22,7 @@ def test_stronger_text_and_the_four_rooms_figure_has_four_curves_a_panel():
     assert stronger_text({"1": False, "2": True, "3": False}) == "claim 2"
     assert stronger_text({"1": False, "2": False, "3": False}) == "no claim"
     rng = np.random.default_rng(2)
-    study = _synthetic_study(rng, {"proposed": 10, "options": 20, "q_learning": 30,
+    study = synthetic_rooms_study(rng, {"proposed": 10, "options": 20, "q_learning": 30,
                                    "macro_actions": 15})  # fmt: skip
     for skills in rx.SKILL_SETS:
         fig = four_rooms_curves(study, skills)

@@ -66,9 +66,9 @@ def phrase(block: str, part: str, numbers: Mapping, variant: str | None = None) 
     ``claim:<block>`` of templates.md, filled with ``numbers``; a missing ``reading`` is ""."""
     from .registry import prose, templates
 
-    t = templates().get(f"claim:{block}", {})
-    if part == "reading" and variant is None and part not in t and f"claim:{block}" in templates():
-        return ""
+    parts = templates().get(f"claim:{block}")
+    if parts is not None and part == "reading" and variant is None and "reading" not in parts:
+        return ""  # a row without a reading of ours
     return prose(f"claim:{block}", part, numbers, variant)
 
 
