@@ -432,8 +432,11 @@ class PaperConfig:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict:
-        """The settings as a plain ``dict`` (JSON-serialisable)."""
-        return dataclasses.asdict(self)
+        """The settings as a plain ``dict`` (JSON-serialisable), in field order: the same
+        dict as :func:`dataclasses.asdict` (every field is an int, float, str or bool, which
+        it would copy as they are), without its recursive deep copy, which cost 0.6 ms a call
+        where the cache keys every run request by it."""
+        return {name: getattr(self, name) for name in _FIELD_NAMES}
 
     @classmethod
     def from_dict(cls, data: dict) -> PaperConfig:
@@ -451,9 +454,13 @@ class PaperConfig:
         return self.tau0 * math.exp(-(int(episode) + origin) / self.tau_decay)
 
 
+#: The field names of :class:`PaperConfig`, in order (read by :meth:`PaperConfig.to_dict`).
+_FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(PaperConfig))
+
+
 def field_names() -> list[str]:
     """Names of every field of :class:`PaperConfig`."""
-    return [f.name for f in fields(PaperConfig)]
+    return list(_FIELD_NAMES)
 
 
 def field_doc(name: str) -> str:

@@ -66,6 +66,15 @@ def test_frozen_and_replace_round_trip():
     assert PaperConfig(room_size=np.int64(15)).room_size == 15
 
 
+def test_to_dict_is_asdict_of_plain_values_in_field_order():
+    for c in (PaperConfig(), PaperConfig().replace(beta=0.0, goal_placement="random",
+                                                    feature_form="squared")):  # fmt: skip
+        d = c.to_dict()
+        assert d == dataclasses.asdict(c) and list(d) == field_names()
+        assert {type(v) for v in d.values()} <= {int, float, str, bool}
+        assert PaperConfig.from_dict(d) == c
+
+
 @pytest.mark.parametrize(
     "changes",
     [

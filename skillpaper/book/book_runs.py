@@ -149,8 +149,10 @@ class BookRun:
         """The request :func:`skillpaper.runs.cache.cached_protocol` makes for this run."""
         return run_request(self.config, self.methods, self.trials, self.experiments, self.seed)
 
-    @property
+    @functools.cached_property
     def key(self) -> str:
+        """:func:`~skillpaper.runs.cache.cache_key` of the run, computed once per run (the
+        strict check reads the declared runs' file names for every request)."""
         return cache_key(self.config, self.methods, self.trials, self.experiments, self.seed)
 
     @property
