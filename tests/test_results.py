@@ -85,7 +85,7 @@ def test_an_interrupted_save_leaves_nothing(tmp_path, monkeypatch):
     def fail(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(results_module.np, "savez_compressed", fail)
+    monkeypatch.setattr(results_module.np, "savez", fail)
     with pytest.raises(KeyboardInterrupt):
         small().save(tmp_path / "run.npz")
     assert list(tmp_path.iterdir()) == []
@@ -93,7 +93,7 @@ def test_an_interrupted_save_leaves_nothing(tmp_path, monkeypatch):
 
 def test_an_interrupted_save_keeps_the_old_file(tmp_path, monkeypatch):
     path = small(seed=1).save(tmp_path / "run.npz")
-    monkeypatch.setattr(results_module.np, "savez_compressed", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(results_module.np, "savez", lambda *a, **k: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         small(seed=2).save(path)
     assert Results.load(path).seed == 1 and len(list(tmp_path.iterdir())) == 1

@@ -123,7 +123,7 @@ def test_interrupted_save_leaves_no_temp_file(tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(np, "savez_compressed", boom)
+    monkeypatch.setattr(np, "savez", boom)
     with pytest.raises(KeyboardInterrupt):
         sweep(grid={"beta": [0.0]}, methods=("q_learning",), directory=tmp_path, **SMALL)
     assert list(tmp_path.iterdir()) == []

@@ -27,11 +27,14 @@ root (found from this file), else in the current directory.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import errno
 import hashlib
 import json
 import os
 import warnings
+from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -56,6 +59,7 @@ __all__ = [
     "check_request",
     "install_strict_check",
     "load_matching",
+    "mismatch",
     "refusal",
     "run_request",
 ]
@@ -126,7 +130,9 @@ def refusal(res, request: dict, where: str = "the result") -> str | None:
     it must be a :class:`Results`, well formed with values the engine can produce
     (:func:`skillpaper.runs.validate.check_results`, :func:`~skillpaper.runs.validate.check_values`),
     and of exactly the request (config, methods, trials, experiments, seed, package version
-    and engine fingerprint). The one check of every result a cache or an executor gives."""
+    and engine fingerprint). The one check of every result a cache or an executor gives
+    (a file read by :meth:`Results.load` has passed the first part there, and is held to
+    the second, :func:`mismatch`)."""
 
     if not isinstance(res, Results):
         return f"is {type(res).__name__}, not Results"
@@ -139,6 +145,13 @@ def refusal(res, request: dict, where: str = "the result") -> str | None:
         check_results(res.config, tuple(res.methods), res.meta, arrays, where)
     except Exception as exc:  # noqa: BLE001 - any malformation is a refusal
         return "is malformed: " + str(exc).removeprefix(f"{where}: ")
+    return mismatch(res, request)
+
+
+def mismatch(res: Results, request: dict) -> str | None:
+    """How the well-formed ``res`` differs from ``request`` (config, methods, trials,
+    experiments, seed, package version, engine fingerprint), or ``None``: the second part of
+    :func:`refusal`."""
     got = {
         "code": res.meta.get("code"),
         "config": res.config.to_dict(),
@@ -179,19 +192,58 @@ def _cache_failed(path: Path, exc: OSError, doing: str) -> None:
     )
 
 
+#: The runs :func:`load_matching` read in this process: resolved path -> (the file's
+#: signature, the results as read). A page reads the same run in several places (the
+#: verdicts read 126 files 198 times), and a file is read and checked once while it is
+#: unchanged; its arrays are read-only, so no reader can change another's copy.
+_READ: OrderedDict[str, tuple[tuple, Results]] = OrderedDict()
+
+#: At most this many bytes of arrays are kept in :data:`_READ` (least recently read dropped).
+READ_MEMO_BYTES = 3 * 2**30
+
+
+def _signature(path: Path) -> tuple:
+    """What identifies the content of ``path`` as long as it is not rewritten: an atomic
+    rewrite (:meth:`Results.save`) gives a new inode, an edit a new size or time."""
+    st = path.stat()
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _nbytes(res: Results) -> int:
+    return sum(getattr(res, name).nbytes for name in ARRAY_DTYPES)
+
+
+def _read(path: Path) -> Results:
+    """:meth:`Results.load` of ``path`` (its checks included), once while the file is
+    unchanged (:data:`_READ`): a copy that shares the read-only arrays, with its own meta."""
+    key, sig = str(path.resolve()), _signature(path)
+    held = _READ.get(key)
+    if held is None or held[0] != sig:
+        res = Results.load(path)  # checks structure and values (skillpaper.runs.validate)
+        for name in ARRAY_DTYPES:
+            getattr(res, name).flags.writeable = False
+        _READ[key] = held = (sig, res)
+        total = sum(_nbytes(r) for _, r in _READ.values())
+        while total > READ_MEMO_BYTES and len(_READ) > 1:
+            total -= _nbytes(_READ.popitem(last=False)[1][1])
+    _READ.move_to_end(key)
+    return dataclasses.replace(held[1], meta=copy.deepcopy(held[1].meta))
+
+
 def load_matching(path: Path, request: dict) -> Results | None:
     """The run stored at ``path`` if it passes :func:`refusal` for ``request``, else None:
     a missing file silently; a corrupt, damaged, foreign or stale one with a warning (it is
     then recomputed and overwritten); a cache that cannot be read (a name too long, no
     permission, a directory in the file's place) with one warning per directory. Never
-    reuses a file that does not match, never raises for the cache's sake."""
+    reuses a file that does not match, never raises for the cache's sake. A file is read
+    and checked once per process while it is unchanged; its arrays are read-only."""
     path = Path(path)
     try:
         if not path.exists():
             return None
         if path.is_dir():
             raise IsADirectoryError(errno.EISDIR, "a directory is where a cached run goes")
-        res = Results.load(path)  # checks structure and values (skillpaper.runs.validate)
+        res = _read(path)
     except OSError as exc:
         _cache_failed(path, exc, "read")
         return None
@@ -201,7 +253,7 @@ def load_matching(path: Path, request: dict) -> Results | None:
             f"cached run {path.name} is unreadable ({message}); recomputing", stacklevel=3
         )
         return None
-    problem = refusal(res, request, path.name)
+    problem = mismatch(res, request)  # its structure and values were checked when read
     if problem is not None:
         warnings.warn(f"cached run {path.name} {problem}; recomputing", stacklevel=3)
         return None

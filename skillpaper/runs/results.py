@@ -156,12 +156,14 @@ class Results:
 
     # --- persistence ------------------------------------------------------------------
     def save(self, path) -> Path:
-        """Write to ``path`` (a compressed ``.npz``: the arrays plus a JSON header with the
+        """Write to ``path`` (an uncompressed ``.npz``: the arrays plus a JSON header with the
         config, methods, seed, package version and the run's provenance,
         ``meta["provenance"]``, see :mod:`skillpaper.runs.provenance`; results without one get a
         record made now, marked ``"recorded": "save"``). Written atomically: a temporary file
         in the same directory, then renamed. Results without the visit tables (see
-        :meth:`tables`) raise ``ValueError``: no file is written."""
+        :meth:`tables`) raise ``ValueError``: no file is written. Uncompressed because the
+        book reads every run in each of its pages: deflate cost about 30 ms per MB to write
+        and 7 to read, where a paper-scale book holds about 1 GB of arrays."""
         from .provenance import provenance_of
 
         path = Path(path)
@@ -178,7 +180,7 @@ class Results:
             skill_M=self.skill_M, **self.tables(),
         )  # fmt: skip
         with atomic_write(path) as tmp, open(tmp, "wb") as fh:
-            np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
+            np.savez(fh, header=np.array(json.dumps(header)), **arrays)
         return path
 
     @classmethod
