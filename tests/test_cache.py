@@ -114,6 +114,45 @@ def test_load_matching_missing_stale_corrupt(tmp_path):
         assert load_matching(path, req) is None
 
 
+def test_a_file_is_read_once_while_unchanged_and_again_when_rewritten(tmp_path, monkeypatch):
+    from skillpaper.runs.results import Results
+
+    reads = []
+    load = Results.load.__func__
+    monkeypatch.setattr(Results, "load", classmethod(lambda c, p: reads.append(p) or load(c, p)))
+    res, req = stored()
+    path = res.save(tmp_path / "run.npz")
+    first, second = load_matching(path, req), load_matching(path, req)
+    assert len(reads) == 1 and first.equals(res) and second.equals(res)
+    assert first is not second and first.meta is not second.meta
+    first.meta["from_cache"] = True
+    assert "from_cache" not in second.meta  # each reader its own meta
+    assert not any(getattr(second, n).flags.writeable for n in cache.ARRAY_DTYPES)
+    with pytest.raises(ValueError, match="read-only"):
+        second.steps[0, 0, 0, 0] = 1  # no reader can change another's arrays
+    _, other = stored(seed=4)
+    with pytest.warns(UserWarning, match="does not match its request"):
+        assert load_matching(path, other) is None  # the request is compared on every read
+    stored(seed=5)[0].save(path)  # rewritten (atomically: a new file)
+    with pytest.warns(UserWarning, match=r"its seed=5 \(asked 0\)"):
+        assert load_matching(path, req) is None  # the new file is read, not the one held
+    assert len(reads) == 2 and load_matching(path, stored(seed=5)[1]).seed == 5
+    assert len(reads) == 2
+    path.write_bytes(b"damaged")
+    with pytest.warns(UserWarning, match="is unreadable"):
+        assert load_matching(path, req) is None
+
+
+def test_the_read_memo_keeps_at_most_its_bytes(tmp_path, monkeypatch):
+    monkeypatch.setattr(cache, "_READ", type(cache._READ)())
+    res, req = stored()
+    size = sum(getattr(res, n).nbytes for n in cache.ARRAY_DTYPES)
+    monkeypatch.setattr(cache, "READ_MEMO_BYTES", 2 * size)
+    for i in range(4):
+        assert load_matching(res.save(tmp_path / f"run{i}.npz"), req) is not None
+    assert [p.rsplit("/", 1)[-1] for p in cache._READ] == ["run2.npz", "run3.npz"]
+
+
 def test_an_unusable_cache_warns_once_per_directory(tmp_path, monkeypatch):
     monkeypatch.setattr(cache, "_FAILED", set())
     res, req = stored()
