@@ -213,8 +213,14 @@ def test_the_four_rooms_tasks_are_the_pages_own_calls():
 
     for scale in SCALES.values():
         tasks = {t.name: t for t in br.declared_tasks(scale)}
-        assert set(tasks) == {"rooms: SMDP Q-learning curves", "rooms: four-rooms study"}
-        # the page: rx.learning_curves(scale.name), rx.four_rooms_study(scale.name)
+        assert set(tasks) == {"rooms: SMDP Q-learning curves", "rooms: four-rooms study",
+                              "rooms: intra-option learning"}  # fmt: skip
+        # the page: rx.learning_curves(scale.name), rx.four_rooms_study(scale.name),
+        # rx.intra_option_run(scale.name) (RoomsRuns)
+        intra = tasks["rooms: intra-option learning"]
+        assert intra.path == rx.intra_option_request(scale.name)[1]
+        assert intra.function == "skillpaper.analysis.rooms_example:intra_option_run"
+        assert dict(intra.kwargs) == {"scale": scale.name, "seed": 0}
         assert tasks["rooms: SMDP Q-learning curves"].path == rx.learning_curves_request(
             scale.name)[1]  # fmt: skip
         assert tasks["rooms: four-rooms study"].path == rx.four_rooms_study_request(scale.name)[1]

@@ -310,6 +310,33 @@ def test_intra_option_learning_approaches_the_option_models():
         rx.intra_option_values(5, checkpoints=10)
 
 
+def test_intra_option_run_is_the_values_at_the_scales_steps_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("SKILLPAPER_CACHE", str(tmp_path))
+    monkeypatch.setitem(rx.INTRA_STEPS, "smoke", 400)
+    calls = []
+    values = rx.intra_option_values
+    monkeypatch.setattr(rx, "intra_option_values", lambda *a: calls.append(a) or values(*a))
+    first = rx.intra_option_run("smoke", seed=2)
+    assert calls == [(400, 2)] and set(first) == set(rx.INTRA_ARRAYS)
+    again = rx.intra_option_run("smoke", seed=2)  # read from its file
+    assert len(calls) == 1
+    expected = values(400, 2)
+    for name in rx.INTRA_ARRAYS:
+        assert (
+            np.array_equal(again[name], expected[name])
+            and again[name].dtype == expected[name].dtype
+        )
+    path = rx.intra_option_request("smoke", 2)[1]
+    assert path.parent == tmp_path and path.name.startswith("rooms-intra-")
+    assert rx.intra_option_request("smoke", 3)[1] != path
+    path.write_bytes(b"damaged")
+    rx.intra_option_run("smoke", seed=2)  # a corrupt file is recomputed and replaced
+    assert len(calls) == 2 and rx.intra_option_run("smoke", seed=2)["errors"].size == 10
+    monkeypatch.delitem(rx.INTRA_STEPS, "paper")
+    with pytest.raises(ValueError, match="scale='paper' has no intra-option run"):
+        rx.intra_option_request("paper")
+
+
 def test_claim5_rule():
     assert rx.claim5_holds([0.5, 0.2, 0.1, 0.04])["holds"]
     assert not rx.claim5_holds([0.5, 0.2, 0.1, 0.06])["holds"]  # not close enough

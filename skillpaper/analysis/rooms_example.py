@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 
@@ -72,6 +73,9 @@ __all__ = [
     "readings_margins",
     "INTRA_STEPS",
     "intra_option_values",
+    "INTRA_ARRAYS",
+    "intra_option_request",
+    "intra_option_run",
     "claim5_holds",
     "readings_table",
     "FOUR_ROOMS_LEARNERS",
@@ -466,9 +470,12 @@ EPSILON = 0.1
 MAX_EPISODE_STEPS = 1_000_000
 
 
-def learning_curves_request(scale: str = "paper", seed: int = 0, reading: Reading | None = None):
-    """The request that keys :func:`learning_curves`' cache file, and the file's path (the
-    book's parallel pre-computation, :mod:`skillpaper.book.book_runs`, asks whether it exists)."""
+def _task_file(kind: str, *parts) -> tuple[str, Path]:
+    """The request and the cache file of one of this chapter's cached computations: the
+    request is the JSON of the engine's fingerprint, the package version and ``parts``; the
+    file is ``rooms-<kind>-<key>.npz`` in the cache directory, the key a hash of the request
+    (the book's parallel pre-computation, :mod:`skillpaper.book.book_runs`, asks whether it
+    exists)."""
     import hashlib
     import json
 
@@ -476,12 +483,39 @@ def learning_curves_request(scale: str = "paper", seed: int = 0, reading: Readin
     from skillpaper.runs.cache import cache_dir
     from skillpaper.runs.provenance import VERSION
 
+    req = json.dumps([code_fingerprint(), VERSION, *parts])
+    return req, cache_dir() / f"rooms-{kind}-{hashlib.sha256(req.encode()).hexdigest()[:16]}.npz"
+
+
+def _read_task(path: Path, req: str, names) -> dict | None:
+    """The arrays ``names`` of the cache file ``path`` if it holds ``req``, else None (a
+    missing, foreign or corrupt file: the caller computes and replaces it)."""
+    if path.exists():
+        try:
+            with np.load(path) as data:
+                if str(data["request"]) == req:
+                    return {name: data[name] for name in names}
+        except (OSError, KeyError, ValueError):
+            pass
+    return None
+
+
+def _write_task(path: Path, req: str, arrays: dict) -> None:
+    """Write ``arrays`` and ``req`` to the cache file ``path``, atomically."""
+    from skillpaper.runs.files import atomic_write
+
+    with atomic_write(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, request=np.array(req), **arrays)
+
+
+def learning_curves_request(scale: str = "paper", seed: int = 0, reading: Reading | None = None):
+    """The request that keys :func:`learning_curves`' cache file, and the file's path
+    (:func:`_task_file`)."""
     reading = READINGS["pinned"] if reading is None else reading
     if scale not in LEARNING_SCALES:
         raise ValueError(f"scale={scale!r} is not one of {tuple(LEARNING_SCALES)}")
-    req = json.dumps([code_fingerprint(), VERSION, scale, seed, repr(reading)])
-    key = hashlib.sha256(req.encode()).hexdigest()[:16]
-    return req, cache_dir() / f"rooms-smdp-q-{key}.npz"
+    return _task_file("smdp-q", scale, seed, repr(reading))
 
 
 def learning_curves(scale: str = "paper", seed: int = 0, reading: Reading | None = None):
@@ -490,19 +524,14 @@ def learning_curves(scale: str = "paper", seed: int = 0, reading: Reading | None
     2/3 slip). Cached on disk (key: code, scale, seed, reading), written atomically."""
     from skillpaper.engine.protocol import stream
     from skillpaper.engine.smdp_q_learning import smdp_q_learning
-    from skillpaper.runs.files import atomic_write
 
     reading = READINGS["pinned"] if reading is None else reading
     req, path = learning_curves_request(scale, seed, reading)
     runs, episodes = LEARNING_SCALES[scale]
     names = [(o, g) for g in ("G1", "G2") for o in OPTION_SETS]
-    if path.exists():
-        try:
-            with np.load(path) as data:
-                if str(data["request"]) == req:
-                    return {(o, g): data[f"{o}|{g}"] for o, g in names}
-        except (OSError, KeyError, ValueError):
-            pass  # a foreign or corrupt file: recompute and replace
+    held = _read_task(path, req, [f"{o}|{g}" for o, g in names])
+    if held is not None:
+        return {(o, g): held[f"{o}|{g}"] for o, g in names}
     out = {}
     for gi, (o, g) in enumerate(names):
         room, _, models = _models(o, G1 if g == "G1" else reading.g2, reading)
@@ -514,9 +543,7 @@ def learning_curves(scale: str = "paper", seed: int = 0, reading: Reading | None
                 reading.action_success, MAX_EPISODE_STEPS,
             )  # fmt: skip
         out[o, g] = curves
-    with atomic_write(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, request=np.array(req), **{f"{o}|{g}": v for (o, g), v in out.items()})
+    _write_task(path, req, {f"{o}|{g}": v for (o, g), v in out.items()})
     return out
 
 
@@ -664,21 +691,12 @@ def mirrored_skills(skills):
 
 
 def four_rooms_study_request(scale=None, seed: int = 0, macro_variant: str = MACRO_VARIANT):
-    """The request that keys :func:`four_rooms_study`'s cache file, and the file's path (the
-    book's parallel pre-computation, :mod:`skillpaper.book.book_runs`, asks whether it exists)."""
-    import hashlib
-    import json
-
-    from skillpaper.engine import code_fingerprint
-    from skillpaper.runs.cache import cache_dir
-    from skillpaper.runs.provenance import VERSION
+    """The request that keys :func:`four_rooms_study`'s cache file, and the file's path
+    (:func:`_task_file`)."""
     from skillpaper.runs.scale import current_scale
 
-    sc = current_scale(scale)
-    req = json.dumps([code_fingerprint(), VERSION, sc.name, seed, "four_rooms_study",
-                      macro_variant])  # fmt: skip
-    key = hashlib.sha256(req.encode()).hexdigest()[:16]
-    return req, cache_dir() / f"rooms-four-rooms-{key}.npz"
+    return _task_file("four-rooms", current_scale(scale).name, seed, "four_rooms_study",
+                      macro_variant)  # fmt: skip
 
 
 def four_rooms_study(scale=None, seed: int = 0, workers: int | None = None,
@@ -693,7 +711,6 @@ def four_rooms_study(scale=None, seed: int = 0, workers: int | None = None,
     from dataclasses import replace as _replace
 
     from skillpaper.engine.protocol import prepare_trial, run_experiment
-    from skillpaper.runs.files import atomic_write
     from skillpaper.runs.scale import current_scale
 
     sc = current_scale(scale)
@@ -701,13 +718,9 @@ def four_rooms_study(scale=None, seed: int = 0, workers: int | None = None,
     req, path = four_rooms_study_request(sc.name, seed, macro_variant)
     keys = [(g, p, m, k) for g, p in FOUR_ROOMS_CASES for m, k in FOUR_ROOMS_LEARNERS]
     name = lambda k: f"{k[0]}|{k[1]:.6f}|{k[2]}|{k[3]}"  # noqa: E731
-    if path.exists():
-        try:
-            with np.load(path) as data:
-                if str(data["request"]) == req:
-                    return {k: data[name(k)] for k in keys}
-        except (OSError, KeyError, ValueError):
-            pass
+    held = _read_task(path, req, [name(k) for k in keys])
+    if held is not None:
+        return {k: held[name(k)] for k in keys}
     base = four_rooms_config("G1", 1.0, sc.episodes)
     trials = [prepare_trial(base, seed, t) for t in range(sc.trials)]
     rooms = {g: four_rooms(START, {"G1": G1, "G2": G2}[g]) for g in ("G1", "G2")}
@@ -729,9 +742,7 @@ def four_rooms_study(scale=None, seed: int = 0, workers: int | None = None,
 
     with ThreadPoolExecutor(max_workers=workers or 2) as pool:
         list(pool.map(run, tasks))
-    with atomic_write(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, request=np.array(req), **{name(k): v for k, v in out.items()})
+    _write_task(path, req, {name(k): v for k, v in out.items()})
     return out
 
 
@@ -864,6 +875,36 @@ def intra_option_values(steps: int, seed: int = 0, reading: Reading | None = Non
             errors.append(float(np.abs(Q - Qstar)[mask].mean() / np.abs(Qstar[mask]).mean()))
     return {"Q": Q, "Qstar": Qstar, "errors": np.array(errors), "steps": every * np.arange(
         1, checkpoints + 1)}  # fmt: skip
+
+
+#: The arrays of :func:`intra_option_values`' result, as :func:`intra_option_run` caches them.
+INTRA_ARRAYS = ("Q", "Qstar", "errors", "steps")
+
+
+def intra_option_request(scale=None, seed: int = 0):
+    """The request that keys :func:`intra_option_run`'s cache file, and the file's path
+    (:func:`_task_file`)."""
+    from skillpaper.runs.scale import current_scale
+
+    name = current_scale(scale).name
+    if name not in INTRA_STEPS:
+        raise ValueError(f"scale={name!r} has no intra-option run; scales: {tuple(INTRA_STEPS)}")
+    return _task_file("intra", name, seed, "intra_option_values", INTRA_STEPS[name])
+
+
+def intra_option_run(scale=None, seed: int = 0) -> dict:
+    """:func:`intra_option_values` of the steps of :data:`INTRA_STEPS` at ``scale`` (the
+    pinned reading, 10 checkpoints), the chapter's claim 5. Cached on disk (key: code,
+    scale, seed), written atomically; the book computes it with its runs, in parallel
+    (300,000 steps of Python at paper scale)."""
+    from skillpaper.runs.scale import current_scale
+
+    req, path = intra_option_request(scale, seed)
+    held = _read_task(path, req, INTRA_ARRAYS)
+    if held is None:
+        held = intra_option_values(INTRA_STEPS[current_scale(scale).name], seed)
+        _write_task(path, req, {k: held[k] for k in INTRA_ARRAYS})
+    return held
 
 
 def claim5_holds(errors, tol: float = 0.05) -> dict:

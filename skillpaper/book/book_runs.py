@@ -395,8 +395,9 @@ def book_task_group(name: str):
 
 @book_task_group("rooms")
 def _rooms(scale: Scale, seed: int) -> Iterable[BookTask]:
-    """The four-rooms chapter's two long computations, as the page calls them
-    (``rx.learning_curves(scale.name)``, ``rx.four_rooms_study(scale.name)``)."""
+    """The four-rooms chapter's three long computations, as the page calls them
+    (``rx.learning_curves(scale.name)``, ``rx.four_rooms_study(scale.name)``,
+    ``rx.intra_option_run(scale.name)``)."""
     from skillpaper.analysis import rooms_example as rx
 
     if scale.name in rx.LEARNING_SCALES:
@@ -407,6 +408,11 @@ def _rooms(scale: Scale, seed: int) -> Iterable[BookTask]:
     _, path = rx.four_rooms_study_request(scale.name, seed)
     yield BookTask("rooms", "rooms: four-rooms study", "skillpaper.analysis.rooms_example:four_rooms_study",
                    (("scale", scale.name), ("seed", seed)), path, threads="workers")  # fmt: skip
+    if scale.name in rx.INTRA_STEPS:
+        _, path = rx.intra_option_request(scale.name, seed)
+        yield BookTask("rooms", "rooms: intra-option learning",
+                       "skillpaper.analysis.rooms_example:intra_option_run",
+                       (("scale", scale.name), ("seed", seed)), path)  # fmt: skip
 
 
 def declared_tasks(scale: Scale | str | None = None, seed: int = BOOK_SEED) -> list[BookTask]:

@@ -220,7 +220,7 @@ class RoomsRuns:
     ``pinned`` (its pinned reading), ``margins`` (``readings_margins()``), ``curves``
     (``learning_curves``), ``claim4`` (``claim4_holds(curves)``), ``study``
     (``four_rooms_study``), ``orderings`` (``four_rooms_orderings(study)``), ``intra``
-    (``intra_option_values``) and ``claim5`` (``claim5_holds(intra["errors"])``)."""
+    (``intra_option_run``) and ``claim5`` (``claim5_holds(intra["errors"])``)."""
 
     def __init__(self, scale=None):
         from skillpaper.runs.scale import current_scale
@@ -247,7 +247,7 @@ class RoomsRuns:
         "claim4": ("claim4_holds", lambda self, rx: (self.curves,)),
         "study": ("four_rooms_study", lambda self, rx: (self.scale.name,)),
         "orderings": ("four_rooms_orderings", lambda self, rx: (self.study,)),
-        "intra": ("intra_option_values", lambda self, rx: (rx.INTRA_STEPS[self.scale.name],)),
+        "intra": ("intra_option_run", lambda self, rx: (self.scale.name,)),
         "claim5": ("claim5_holds", lambda self, rx: (self.intra["errors"],)),
     }
 
