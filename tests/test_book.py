@@ -111,3 +111,29 @@ def test_scorecard_rows_quote_the_shared_numbers(verdict):
     assert f["pairs_q_learning"] in card.loc["q_exhaustive", "we_find"]
     assert f["skill_shortest_share"] in card.loc["skills_optimal", "we_find"]
     assert f"{f['steps_q_learning']}" in card.loc["ill_fitting", "we_find"]
+
+
+def test_a_strict_build_stores_the_verdict_and_reads_back_the_same(verdict, monkeypatch, tmp_path):
+    """In strict mode the verdict goes through the store (here in an empty directory, the
+    runs read where the fixture's verdict read them): computed once, then read back, and
+    both glue exactly what the verdict computed outside strict mode glues."""
+    import skillpaper.book.verdicts.verdict_store as vs
+
+    def glued(v):
+        out = {}
+        v.glue(
+            lambda key, value, display=False: out.__setitem__(key, getattr(value, "data", value))
+        )
+        return out
+
+    computed = []
+    real = vs.stored
+    monkeypatch.setenv("SKILLPAPER_BOOK_RUNS_STRICT", "1")
+    monkeypatch.setattr("skillpaper.runs.cache._STRICT_CHECKS", [lambda *a: None])
+    monkeypatch.setattr(vs, "stored", lambda d, s, seed, compute: real(
+        tmp_path, s, seed, lambda: computed.append(1) or compute()))  # fmt: skip
+    first, second = book_verdict("smoke"), book_verdict("smoke")
+    assert len(computed) == 1 and len(list(tmp_path.glob("verdict-smoke-*.pkl"))) == 1
+    expected = glued(verdict)
+    assert glued(first) == expected and glued(second) == expected and len(expected) > 100
+    assert second.card.equals(verdict.card) and second.findings.equals(verdict.findings)

@@ -240,8 +240,20 @@ def executed_scorecard(scale=None, seed: int = 0, runs: BookRuns | None = None) 
 
 
 def book_verdict(scale=None, seed: int = 0) -> BookVerdict:
-    """The scorecard, every registry entry and the shared numbers of a build at ``scale``."""
+    """The scorecard, every registry entry and the shared numbers of a build at ``scale``.
+    In the book's strict mode, computed once per build and stored beside the runs
+    (:mod:`skillpaper.book.verdicts.verdict_store`); otherwise computed on every call."""
+    from skillpaper.book.book_runs import strict
+    from skillpaper.runs.cache import cache_dir
+
+    from .verdict_store import stored
+
     runs = BookRuns(scale, seed)
-    card = executed_scorecard(runs=runs)
-    verdicts = {key: e.compute(runs) for key, e in group_entries("findings").items()}
-    return BookVerdict(runs, card, verdicts, _facts(runs, card))
+
+    def compute() -> dict:
+        card = executed_scorecard(runs=runs)
+        verdicts = {key: e.compute(runs) for key, e in group_entries("findings").items()}
+        return {"card": card, "verdicts": verdicts, "facts": _facts(runs, card)}
+
+    parts = stored(cache_dir(), runs.scale.name, seed, compute) if strict() else compute()
+    return BookVerdict(runs, **parts)
