@@ -106,6 +106,7 @@ parts:
                   - file: book/api/book/verdicts/sensitivity_page
                   - file: book/api/book/verdicts/skills_page
                   - file: book/api/book/verdicts/stress_tables
+                  - file: book/api/book/verdicts/verdict_store
           - file: book/api/cli
           - file: book/api/gym_env
           - file: book/api/gym_registration
