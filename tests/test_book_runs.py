@@ -212,7 +212,7 @@ def test_the_four_rooms_tasks_are_the_pages_own_calls():
     from skillpaper.analysis import rooms_example as rx
 
     for scale in SCALES.values():
-        tasks = {t.name: t for t in br.declared_tasks(scale)}
+        tasks = {t.name: t for t in br.declared_tasks(scale) if t.group == "rooms"}
         assert set(tasks) == {"rooms: SMDP Q-learning curves", "rooms: four-rooms study",
                               "rooms: intra-option learning"}  # fmt: skip
         # the page: rx.learning_curves(scale.name), rx.four_rooms_study(scale.name),
@@ -226,6 +226,28 @@ def test_the_four_rooms_tasks_are_the_pages_own_calls():
         assert tasks["rooms: four-rooms study"].path == rx.four_rooms_study_request(scale.name)[1]
         assert dict(tasks["rooms: four-rooms study"].kwargs) == {"scale": scale.name, "seed": 0}
         assert tasks["rooms: four-rooms study"].threads == "workers"
+
+
+def test_the_failure_tasks_are_the_verdicts_diagnostic_runs_and_strict_pages_need_them(
+    tmp_path, strict
+):
+    from skillpaper.analysis import failure
+
+    for scale in SCALES.values():
+        tasks = [t for t in br.declared_tasks(scale) if t.group == "failure"]
+        configs = failure.diagnostic_configs()
+        assert [t.name for t in tasks] == [f"failure: diagnostic run ({n})" for n in configs]
+        for task, cfg in zip(tasks, configs.values(), strict=True):
+            assert task.function == "skillpaper.analysis.failure:diagnostic_run"
+            assert dict(task.kwargs) == {"config": cfg, "scale": scale.name, "seed": 0}
+            assert task.path == failure.diagnostic_file(cfg, scale.name)
+            assert task.path.name.startswith(f"diag-{scale.name}-") and task.threads == "workers"
+    cfg = failure.diagnostic_configs()["control"]
+    with pytest.raises(br.MissingRunError, match="python -m skillpaper.book"):
+        failure.diagnostic_run(cfg, scale=SMOKE, directory=tmp_path)  # declared, not computed
+    with pytest.raises(br.UndeclaredRunError, match="does not hold"):
+        failure.diagnostic_run(cfg.replace(r_p=1.0), scale=SMOKE, directory=tmp_path)
+    assert list(tmp_path.iterdir()) == []  # nothing computed
 
 
 def test_a_task_is_computed_in_the_sweep_once_and_its_cost_recorded(tmp_path):

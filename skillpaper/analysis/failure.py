@@ -32,7 +32,7 @@ import numpy as np
 
 from skillpaper.config import PaperConfig
 from skillpaper.engine.proposed import DIAGNOSTICS
-from skillpaper.runs.cache import at_scale, cache_dir, cache_path, run_request
+from skillpaper.runs.cache import at_scale, cache_dir, cache_path, check_request, run_request
 from skillpaper.runs.scale import Scale
 
 __all__ = [
@@ -40,6 +40,8 @@ __all__ = [
     "CORNER",
     "corner_region",
     "episode_windows",
+    "diagnostic_configs",
+    "diagnostic_file",
     "diagnostic_run",
     "mechanism_table",
     "mechanism_explains_failure",
@@ -87,6 +89,23 @@ def _cache_path(request: dict, scale, directory) -> tuple[Path, str]:
     return run_file.with_name(f"diag-{scale.name}-{key}.npz"), key
 
 
+def diagnostic_configs() -> dict[str, PaperConfig]:
+    """The configs of the failure's two diagnostic runs at the goal (15,1): ``"paper"``
+    (r_p as in the paper) and ``"control"`` (r_p = 0), as the book reads them."""
+    paper = PaperConfig().replace(**FAILING_GOAL)
+    return {"paper": paper, "control": paper.replace(r_p=0.0)}
+
+
+def diagnostic_file(config: PaperConfig | None = None, scale=None, seed: int = 0,
+                    directory: Path | None = None) -> Path:  # fmt: skip
+    """The cache file of ``diagnostic_run(config, scale, seed)`` (the book's parallel
+    pre-computation, :mod:`skillpaper.book.book_runs`, asks whether it exists)."""
+    config = PaperConfig().replace(**FAILING_GOAL) if config is None else config
+    config, scale, trials, experiments = at_scale(config, scale)
+    return _cache_path(run_request(config, ("proposed",), trials, experiments, seed), scale,
+                       directory)[0]  # fmt: skip
+
+
 def diagnostic_run(
     config: PaperConfig | None = None,
     scale: Scale | str | None = None,
@@ -111,6 +130,7 @@ def diagnostic_run(
     request = run_request(config, ("proposed",), trials, experiments, seed)  # checked first
     trials, experiments = request["trials"], request["experiments"]
     path, key = _cache_path(request, scale, directory)
+    check_request(scale, request, path)  # the book's strict mode: a declared, computed run
     header = json.dumps({"key": key, "config": config.to_dict(), "seed": seed}, sort_keys=True)
     if path.exists():
         try:

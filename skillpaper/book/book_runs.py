@@ -15,8 +15,11 @@ never from a copy kept beside them:
 
 Beside the protocol runs, a chapter may declare *tasks*: computations that are not protocol
 runs but keep their result in a cache file of their own (:class:`BookTask`; the four-rooms
-example's SMDP Q-learning curves and its four-rooms study, :mod:`skillpaper.analysis.rooms_example`).
-They are computed in the same parallel sweep when their file is missing.
+example's SMDP Q-learning curves, its four-rooms study and its intra-option run,
+:mod:`skillpaper.analysis.rooms_example`; the failure's diagnostic runs,
+:func:`skillpaper.analysis.failure.diagnostic_run`). They are computed in the same parallel
+sweep when their file is missing, and strict mode holds the diagnostic runs to the list as
+it holds the protocol runs.
 
 ``python -m skillpaper.book --workers N`` computes every declared run that the cache
 (:func:`skillpaper.runs.cache.cache_dir`) does not hold, in one parallel sweep over the list: one
@@ -415,6 +418,19 @@ def _rooms(scale: Scale, seed: int) -> Iterable[BookTask]:
                        (("scale", scale.name), ("seed", seed)), path)  # fmt: skip
 
 
+@book_task_group("failure")
+def _failure(scale: Scale, seed: int) -> Iterable[BookTask]:
+    """The failure chapter's two diagnostic runs, as the verdicts and the page read them
+    (:attr:`skillpaper.book.verdicts.runs.BookRuns.diagnostics`)."""
+    from skillpaper.analysis.failure import diagnostic_configs, diagnostic_file
+
+    for name, cfg in diagnostic_configs().items():
+        yield BookTask("failure", f"failure: diagnostic run ({name})",
+                       "skillpaper.analysis.failure:diagnostic_run",
+                       (("config", cfg), ("scale", scale.name), ("seed", seed)),
+                       diagnostic_file(cfg, scale.name, seed), threads="workers")  # fmt: skip
+
+
 def declared_tasks(scale: Scale | str | None = None, seed: int = BOOK_SEED) -> list[BookTask]:
     """Every task the book declares at ``scale`` (default :func:`current_scale`)."""
     scale = _scale(scale)
@@ -467,7 +483,8 @@ def check_declared(scale: Scale, request: dict, path: Path) -> None:
             f"{STRICT_ENV}=1: a run at scale {scale.name!r} was requested; the book's runs "
             f"are declared at the scales {tuple(SCALES)} ({_describe(scale, request)})"
         )
-    if path.name not in declared_paths(book_scale, BOOK_SEED):
+    tasks = {task.filename for task in declared_tasks(book_scale, BOOK_SEED)}
+    if path.name not in declared_paths(book_scale, BOOK_SEED) and path.name not in tasks:
         raise UndeclaredRunError(
             f"{STRICT_ENV}=1: a page asked for a run the book's list does not hold: "
             f"{_describe(scale, request)}. Declare it in skillpaper/book/book_runs.py (see its "

@@ -165,12 +165,10 @@ class BookRuns:
     def diagnostics(self) -> dict:
         """The failure's diagnostic runs at the goal (15,1) (:func:`skillpaper.analysis.failure.diagnostic_run`):
         ``{"paper": r_p as in the paper, "control": r_p = 0}``."""
-        from skillpaper.analysis.failure import FAILING_GOAL, diagnostic_run
-        from skillpaper.config import PaperConfig
+        from skillpaper.analysis.failure import diagnostic_configs, diagnostic_run
 
-        ctrl = PaperConfig().replace(**FAILING_GOAL, r_p=0.0)
-        return {"paper": diagnostic_run(scale=self.scale, seed=self.seed),
-                "control": diagnostic_run(ctrl, scale=self.scale, seed=self.seed)}  # fmt: skip
+        return {name: diagnostic_run(cfg, scale=self.scale, seed=self.seed)
+                for name, cfg in diagnostic_configs().items()}  # fmt: skip
 
     @functools.cached_property
     def development(self) -> dict:
