@@ -129,6 +129,41 @@ def test_fill_gives_the_bits_of_cached_protocol_and_strict_pages_read_them(tmp_p
             np.testing.assert_array_equal(getattr(res, name), getattr(direct, name))
 
 
+def test_the_workers_warm_numbas_kernels_in_parts_before_the_runs(monkeypatch, tmp_path):
+    """With two workers or more, the fill's pool first warms each part of the kernels once
+    (:func:`skillpaper.runs.numba_cache.warm`, one part a worker) and counts their CPU
+    seconds, once per numba cache directory; with one worker, which compiles every kernel
+    once anyway, nothing."""
+    from concurrent.futures import Future
+
+    from skillpaper.runs.numba_cache import WARM_PARTS, warm
+
+    class Pool:
+        def __init__(self):
+            self.calls = []
+
+        def submit(self, fn, *args):
+            self.calls.append((fn, args))
+            fut = Future()
+            fut.set_result(1.5)
+            return fut
+
+    monkeypatch.setattr(br, "_WARMED", set())
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "a"))
+    pool, tally, said = Pool(), {"cpu": 0.25}, []
+    br._warm_up(pool, 1, said.append, tally)
+    assert pool.calls == [] and tally["cpu"] == 0.25 and not said
+    br._warm_up(pool, 2, said.append, tally)
+    assert pool.calls == [(warm, (k,)) for k in range(WARM_PARTS)] and WARM_PARTS >= 2
+    assert tally["cpu"] == 0.25 + 1.5 * WARM_PARTS and "warmed" in said[0]
+    pool = Pool()
+    br._warm_up(pool, 2, said.append, tally)  # this cache is warm: the next pass skips it
+    assert pool.calls == []
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "b"))
+    br._warm_up(pool, 2, said.append, tally)  # another cache: warmed
+    assert len(pool.calls) == WARM_PARTS
+
+
 def test_fill_rejects_bad_workers(tmp_path):
     for bad in (0, -1, 1.5, True):
         with pytest.raises(ValueError, match="workers"):

@@ -595,6 +595,30 @@ def _cost(item, run_cpu: float, run_wall: float, threads: int) -> dict:
             "wall_s": round(run_wall, 3), "threads": threads}  # fmt: skip
 
 
+#: The numba cache directories (NUMBA_CACHE_DIR) that a pool of this process warmed.
+_WARMED: set[str] = set()
+
+
+def _warm_up(pool, workers: int, say, tally: dict) -> None:
+    """With two workers or more, before any run: each of the first
+    :data:`~skillpaper.runs.numba_cache.WARM_PARTS` workers compiles (or loads from numba's
+    cache) one part of the kernels, and the runs start once every part is done, so that no
+    kernel is compiled by two workers at once (with an empty cache each would compile every
+    kernel it calls); the workers then load the other parts from the cache. Once a numba
+    cache directory is warm, the later pools of this process (the next passes of
+    :func:`fill`) skip the step."""
+    where = os.environ.get("NUMBA_CACHE_DIR", "")
+    if workers < 2 or where in _WARMED:
+        return
+    from skillpaper.runs.numba_cache import WARM_PARTS, warm
+
+    wall = time.perf_counter()
+    cpu = sum(f.result() for f in [pool.submit(warm, k) for k in range(WARM_PARTS)])
+    tally["cpu"] += cpu
+    _WARMED.add(where)
+    say(f"  numba kernels warmed: {cpu:.1f} CPU s ({time.perf_counter() - wall:.1f} s wall)")
+
+
 def _run_pool(todo, workers, estimate, directory, costs, say, tally: dict) -> None:
     """Compute ``todo`` (longest first) in ``workers`` processes; save each run as it arrives
     and record its cost in ``costs``. ``tally`` keeps, even when interrupted, the CPU seconds
@@ -606,6 +630,7 @@ def _run_pool(todo, workers, estimate, directory, costs, say, tally: dict) -> No
     ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         try:
+            _warm_up(pool, workers, say, tally)
             for item in todo:  # a run that would alone outlast the others' share: every thread
                 threads = workers if estimate(item) > total / workers else 1
                 pending[_submit(pool, item, threads)] = (item, threads)

@@ -26,8 +26,9 @@ __all__ = ["hallway_options_experiment"]
 @njit(cache=True, nogil=True, inline="always")
 def _available(initiation, s, avail):
     """The choices available in s into ``avail`` (0-3 the primitives, 4 + k option k);
-    returns their number."""
-    n = 4
+    returns their number (int64 from the start: a literal 4 would have numba compile
+    :func:`_softmax_sample` once more, for the literal)."""
+    n = np.int64(4)
     for a in range(4):
         avail[a] = a
     for k in range(initiation.shape[0]):
@@ -79,7 +80,7 @@ def _hallway_experiment(grid, schedule, policy, initiation, termination, interru
             if current < 0:
                 for i in range(n_av):
                     row[0, i] = Q[s, avail[i]]
-                c = avail[_softmax_sample(row, 0, n_av, tau, rng.random(), buf)]
+                c = avail[_softmax_sample(row, np.int64(0), n_av, tau, rng.random(), buf)]
                 if c >= 4:
                     current = c
             if current >= 0:

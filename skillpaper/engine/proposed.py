@@ -225,7 +225,7 @@ def _proposed_episode(e, grid, schedule, rule, skills, rng_action, rng_skill, me
         a_lam = skills.actions[lam, k]
         bias = _skill_bias(QL[s_skill, lam], k, tau, rule, schedule)
         qb[0, a_lam] = qb[0, a_lam] + bias  # eq. (8), for this selection only
-        a = _softmax_sample(qb, 0, 4, tau, rng_action.random(), buf)
+        a = _softmax_sample(qb, np.int64(0), np.int64(4), tau, rng_action.random(), buf)
         if record:
             diag[e, D_BIAS] += bias
             diag[e, D_BIAS_TAU] += bias / tau

@@ -72,7 +72,7 @@ def _q_learning_episode(Q, grid, schedule, e, rng, buf, visits, first_tried):
     collisions = 0
     t = 0
     while t < schedule.max_steps:
-        a = _softmax_sample(Q, s, 4, tau, rng.random(), buf)
+        a = _softmax_sample(Q, s, np.int64(4), tau, rng.random(), buf)  # int64: see softmax
         _count_action(visits, first_tried, s, a, e)
         s2, collided = _move(grid.blocked, s, _slip(a, grid.action_success, rng), grid.width)
         r = _reward(collided, s2 == grid.goal, grid.rewards)
@@ -159,4 +159,6 @@ def _greedy_rollout(policy, blocked, width, start, goal, max_len, actions):
 
 def greedy_policy(Q: np.ndarray, blocked: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """Greedy policy of ``Q`` (shape (n_states, 4)) with random tie-breaking (SPEC §5)."""
-    return _greedy_policy(np.ascontiguousarray(Q, dtype=np.float64), blocked, rng)
+    room = np.ascontiguousarray(blocked, dtype=np.uint8).view()
+    room.flags.writeable = False  # a room's read-only type: the kernel the learners compile
+    return _greedy_policy(np.ascontiguousarray(Q, dtype=np.float64), room, rng)

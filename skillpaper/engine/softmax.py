@@ -24,7 +24,11 @@ def _softmax_sample(table, row, n, tau, u, buf):
     uniform ``u`` (inverse-CDF draw).
 
     The row is indexed in place (no view is made in the hot loop); ``buf`` is scratch space of
-    length >= n. The largest value's weight is exp(0) = 1 exactly, so its exp is skipped."""
+    length >= n. The largest value's weight is exp(0) = 1 exactly, so its exp is skipped.
+
+    Callers pass ``row`` and ``n`` as int64 variables, never as bare constants (write
+    ``np.int64(4)``, not ``4``): numba compiles a separate specialization for each literal
+    argument, so every learner would pay for its own compilation of this one function."""
     im = 0
     m = table[row, 0]
     for i in range(1, n):
