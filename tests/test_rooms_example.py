@@ -341,3 +341,15 @@ def test_claim5_rule():
     assert rx.claim5_holds([0.5, 0.2, 0.1, 0.04])["holds"]
     assert not rx.claim5_holds([0.5, 0.2, 0.1, 0.06])["holds"]  # not close enough
     assert not rx.claim5_holds([0.5, 0.6, 0.1, 0.2, 0.04])["holds"]  # rises twice
+
+
+def test_a_planning_run_is_computed_once_and_cannot_be_changed():
+    reading = rx.with_reading()
+    run = rx.planning_run("H", rx.G1, reading, iterations=3)
+    assert rx.planning_run("H", list(rx.G1), reading, iterations=3) is run
+    assert rx.planning_run("H", rx.G1, reading, iterations=4) is not run
+    assert run.V.shape[0] == 4
+    with pytest.raises(ValueError, match="read-only"):
+        run.V[0, 0] = 1.0
+    with pytest.raises(ValueError, match="option_set='B' is not one of"):
+        rx.planning_run("B", rx.G1, reading)

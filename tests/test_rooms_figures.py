@@ -50,11 +50,20 @@ def test_learning_panels_draw_one_line_per_option_set_and_goal():
 
 
 def test_value_panels_draw_a_disk_per_cell_of_positive_value():
+    from matplotlib.colors import to_rgba
+
     run = rx.planning_run("H", rx.G1, rx.with_reading(), iterations=3)
     fig = value_panels([("H", run, [0, 2]), ("H again", run, [1])])
-    drawn = [ax for ax in fig.axes if ax.patches]
+    drawn = [ax for ax in fig.axes if ax.patches]  # the goal's outline
     assert [ax.get_title() for ax in drawn] == ["k = 0", "k = 2", "k = 1"]
+
+    def paths(ax, color):  # the cells drawn in one colour (one collection a colour)
+        return sum(len(c.get_paths()) for c in ax.collections
+                   if tuple(c.get_facecolor()[0]) == to_rgba(color))  # fmt: skip
+
+    free = run.free.astype(bool)
     for ax, k in zip(drawn, (0, 2, 1), strict=True):
-        disks = sum(isinstance(p, Circle) for p in ax.patches)
-        assert disks == int(((run.V[k] > 0) & run.free.astype(bool)).sum()), k
+        assert paths(ax, "#2b5797") == int(((run.V[k] > 0) & free).sum()), k  # the disks
+        assert paths(ax, "0.35") == int((~free[: run.width**2]).sum())  # the walls
+        assert sum(isinstance(p, Circle) for p in ax.patches) == 0
     assert drawn[0].get_ylabel() == "H" and drawn[2].get_ylabel() == "H again"

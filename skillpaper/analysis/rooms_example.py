@@ -188,10 +188,19 @@ def _models(option_set: str, goal: tuple[int, int], reading: Reading):
 
 def planning_run(option_set: str, goal: tuple[int, int], reading: Reading,
                  iterations: int = 10) -> PlanningRun:  # fmt: skip
-    """Synchronous value iteration for ``iterations`` iterations (see :class:`PlanningRun`)."""
+    """Synchronous value iteration for ``iterations`` iterations (see :class:`PlanningRun`).
+
+    Computed once per process for each ``(option_set, goal, reading, iterations)`` (the
+    chapter's claims, figures and tables ask for the same runs); its arrays are read-only."""
     if option_set not in OPTION_SETS:
         raise ValueError(f"option_set={option_set!r} is not one of {OPTION_SETS}")
-    room, mdp, models = _models(option_set, tuple(goal), reading)
+    return _planning_run(option_set, tuple(goal), reading, iterations)
+
+
+@cache
+def _planning_run(option_set: str, goal: tuple[int, int], reading: Reading,
+                  iterations: int) -> PlanningRun:  # fmt: skip
+    room, mdp, models = _models(option_set, goal, reading)
     V = value_iteration(models, iterations, reading.v0_goal, room.goal_state)
     Vstar = converged_values(models)
     free = mdp.free
@@ -205,8 +214,11 @@ def planning_run(option_set: str, goal: tuple[int, int], reading: Reading,
         optimal.append(bool(np.all(np.abs(Vpi - Vstar)[free] <= 1e-9)))
         multi.append(np.where(ch >= 0, models.options.multi_step[np.maximum(ch, 0)], False))
     dist = np.concatenate([room.distances_to_goal(), [-1]])
-    return PlanningRun(option_set, tuple(goal), reading, V, Vstar, np.array(optimal),
-                       np.array(multi), free, dist, room.width, np.array(greedy_ok))  # fmt: skip
+    run = PlanningRun(option_set, goal, reading, V, Vstar, np.array(optimal), np.array(multi),
+                      free, dist, room.width, np.array(greedy_ok))  # fmt: skip
+    for field in ("V", "Vstar", "optimal", "multi_step", "dist", "greedy_ok"):  # free: the MDP's
+        getattr(run, field).flags.writeable = False
+    return run
 
 
 def accurate(V: np.ndarray, Vstar: np.ndarray, accuracy: str) -> np.ndarray:

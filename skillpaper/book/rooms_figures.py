@@ -6,6 +6,7 @@ learning-curve figure, and the paper's methods in four rooms (at most four curve
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
@@ -20,15 +21,21 @@ SET_COLORS = {"A": "#1b9e77", "H": "#d95f02", "A∪H": "#7570b3"}
 
 
 def _panel(ax, V, run, title):
+    # One collection of walls and one of disks, not a patch per cell: the same picture,
+    # drawn without matplotlib's per-patch bookkeeping (seconds a page of 18 panels).
     w = run.width
+    walls, disks = [], []
     for s in range(w * w):
         x, y = s % w, s // w
         if not run.free[s]:
-            ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.35", lw=0))
+            walls.append(Rectangle((x - 0.5, y - 0.5), 1, 1))
             continue
         v = float(V[s])
         if v > 0:
-            ax.add_patch(Circle((x, y), 0.5 * np.sqrt(min(v, 1.0)), color="#2b5797", lw=0))
+            disks.append(Circle((x, y), 0.5 * np.sqrt(min(v, 1.0))))
+    for patches, color in ((walls, "0.35"), (disks, "#2b5797")):
+        if patches:
+            ax.add_collection(PatchCollection(patches, color=color, lw=0), autolim=False)
     gx, gy = run.goal
     ax.add_patch(Rectangle((gx - 0.5, gy - 0.5), 1, 1, fill=False, ec="#d7301f", lw=1.4))
     ax.set(xlim=(-0.5, w - 0.5), ylim=(-0.5, w - 0.5), aspect="equal", xticks=[], yticks=[])
