@@ -235,6 +235,39 @@ def test_remedy_test_set_is_declared_only_after_the_pick_and_only_for_it(tmp_pat
         br._declared_cached.cache_clear()
 
 
+def test_the_strict_check_learns_the_remedys_pick_only_for_a_run_it_does_not_know(
+    tmp_path, monkeypatch, strict
+):
+    """A request among the runs declared without reading the cache (every run but the
+    remedy's test set) is checked without reading the development runs for the pick; any
+    other request is checked against the whole list, pick included."""
+    picks = []
+
+    def pick(scale):
+        picks.append(scale.name)
+        return None
+
+    monkeypatch.setattr(br, "_remedy_pick", pick)
+    br._declared_cached.cache_clear()
+    br._declared_without_reads.cache_clear()
+    try:
+        run = br.book_run("stress", "macro-actions", PaperConfig(), ("macro_actions",), SMOKE)
+        (tmp_path / run.filename).write_bytes(b"")
+        br.check_declared(SMOKE, run.request, tmp_path / run.filename)
+        assert picks == []
+        with pytest.raises(br.UndeclaredRunError, match="does not hold"):
+            br.check_declared(SMOKE, run.request, tmp_path / "run-smoke-0000000000000000.npz")
+        assert picks == ["smoke"]
+        assert run.filename in br._declared_without_reads(SMOKE, br.BOOK_SEED)
+        assert not any(
+            r.name.startswith("test set") and r.filename in br._declared_without_reads(SMOKE, 0)
+            for r in br.declared(SMOKE)
+        )
+    finally:
+        br._declared_cached.cache_clear()
+        br._declared_without_reads.cache_clear()
+
+
 # --- tasks: a chapter's computations that are not protocol runs -------------------------
 def _write_marker(path: str, text: str, workers: int = 1) -> None:
     """A task for the tests: writes ``text`` and the thread count it was given."""

@@ -55,6 +55,7 @@ Adding a chapter's runs (the four-rooms example, the remedy, ...)
 from __future__ import annotations
 
 import argparse
+import contextvars
 import dataclasses
 import functools
 import json
@@ -208,6 +209,24 @@ def _declared_cached(scale: Scale, seed: int) -> tuple[BookRun, ...]:
     return tuple(runs.values())
 
 
+#: While True, a group that reads the cache to declare its runs (the remedy's test set, after
+#: the pick on the development set) declares none of those: :func:`_declared_without_reads`.
+_WITHOUT_READS = contextvars.ContextVar("skillpaper_book_runs_without_reads", default=False)
+
+
+@functools.lru_cache(maxsize=8)
+def _declared_without_reads(scale: Scale, seed: int) -> frozenset[str]:
+    """The file names of the runs declared without reading the cache (those :func:`fill`'s
+    first pass declares on an empty cache): the strict check of a page's request looks here
+    first, so that a page whose runs are all among them reads no development run to learn
+    the remedy's pick."""
+    token = _WITHOUT_READS.set(True)
+    try:
+        return frozenset(run.filename for fn in GROUPS.values() for run in fn(scale, seed))
+    finally:
+        _WITHOUT_READS.reset(token)
+
+
 def book_group(name: str):
     """Register a function ``(scale, seed) -> iterable of BookRun`` as the group ``name``."""
 
@@ -216,6 +235,7 @@ def book_group(name: str):
             raise ValueError(f"book run group {name!r} is registered twice")
         GROUPS[name] = fn
         _declared_cached.cache_clear()
+        _declared_without_reads.cache_clear()
         return fn
 
     return register
@@ -342,7 +362,7 @@ def _remedy(scale: Scale, seed: int) -> Iterable[BookRun]:
     from skillpaper.analysis.remedy import TEST_SEED, held_out_configs
 
     yield from _remedy_development(scale)
-    pick = _remedy_pick(scale)
+    pick = None if _WITHOUT_READS.get() else _remedy_pick(scale)
     if pick is None:
         return
     for name, (cfg, remedy_cfg) in held_out_configs(pick).items():
@@ -483,8 +503,12 @@ def check_declared(scale: Scale, request: dict, path: Path) -> None:
             f"{STRICT_ENV}=1: a run at scale {scale.name!r} was requested; the book's runs "
             f"are declared at the scales {tuple(SCALES)} ({_describe(scale, request)})"
         )
-    tasks = {task.filename for task in declared_tasks(book_scale, BOOK_SEED)}
-    if path.name not in declared_paths(book_scale, BOOK_SEED) and path.name not in tasks:
+    name = path.name
+    if (
+        name not in _declared_without_reads(book_scale, BOOK_SEED)
+        and name not in {task.filename for task in declared_tasks(book_scale, BOOK_SEED)}
+        and name not in declared_paths(book_scale, BOOK_SEED)
+    ):
         raise UndeclaredRunError(
             f"{STRICT_ENV}=1: a page asked for a run the book's list does not hold: "
             f"{_describe(scale, request)}. Declare it in skillpaper/book/book_runs.py (see its "
