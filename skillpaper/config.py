@@ -14,6 +14,7 @@ clamped.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, fields
 
@@ -465,20 +466,30 @@ def field_names() -> list[str]:
 
 def field_doc(name: str) -> str:
     """The docstring of field ``name`` (read from the source), for ``skillpaper config``."""
+    docs = _field_docs()
+    if name not in docs:
+        raise ValueError(f"unknown config field {name!r}; known: {field_names()}")
+    return docs[name]
+
+
+@functools.cache
+def _field_docs() -> dict[str, str]:
+    """Field name -> its docstring, from one parse of the class's source (the source of a
+    running process does not change)."""
     import ast
     import inspect
 
-    tree = ast.parse(inspect.getsource(PaperConfig))
-    body = tree.body[0].body
+    body = ast.parse(inspect.getsource(PaperConfig)).body[0].body
+    docs = {}
     for node, nxt in zip(body, body[1:], strict=False):
         if (
             isinstance(node, ast.AnnAssign)
-            and getattr(node.target, "id", None) == name
+            and isinstance(node.target, ast.Name)
             and isinstance(nxt, ast.Expr)
             and isinstance(nxt.value, ast.Constant)
         ):
-            return " ".join(str(nxt.value.value).split())
-    raise ValueError(f"unknown config field {name!r}; known: {field_names()}")
+            docs.setdefault(node.target.id, " ".join(str(nxt.value.value).split()))
+    return docs
 
 
 #: Largest value of an integer field: per-episode counts are stored as int32.

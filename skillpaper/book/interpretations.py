@@ -20,6 +20,7 @@ Sources
 
 from __future__ import annotations
 
+import functools
 import inspect
 import re
 from dataclasses import fields
@@ -114,8 +115,10 @@ FIXED = [
 
 
 # --- reading PaperConfig -----------------------------------------------------------------
+@functools.cache
 def _section_of_fields() -> dict[str, int]:
-    """Field name -> the number of the ``# --- n. Title`` block of PaperConfig it is in."""
+    """Field name -> the number of the ``# --- n. Title`` block of PaperConfig it is in (read
+    once a process)."""
     source = inspect.getsource(PaperConfig)
     section, out = None, {}
     for line in source.splitlines():
