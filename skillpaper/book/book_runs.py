@@ -38,7 +38,10 @@ Strict mode
     ``cached_protocol`` and ``sweep`` before they read the cache) must be a declared run, and
     its file must already be in the cache: a page asking for a run this list does not hold
     raises :class:`UndeclaredRunError`, one whose run was not computed beforehand raises
-    :class:`MissingRunError`. So the pre-computation cannot silently miss a run.
+    :class:`MissingRunError`. So the pre-computation cannot silently miss a run. A request is
+    first looked up among the runs declared without reading the cache (all but the remedy's
+    test set), so a page that asks for none of the test set never reads the development runs
+    to learn the pick.
 
 Adding a chapter's runs (the four-rooms example, the remedy, ...)
     1. Define the chapter's settings once, in the module the chapter reads them from (as
