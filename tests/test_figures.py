@@ -255,3 +255,18 @@ def test_figure_11_axis_shows_the_ceiling_r_p():
     low, high = top.get_ylim()
     assert low == 0 and high >= res.config.r_p
     assert any(np.allclose(ln.get_ydata(), res.config.r_p) for ln in top.get_lines())
+
+
+def test_plot_room_draws_a_wall_per_border_cell_and_an_obstacle_per_obstacle():
+    from matplotlib.colors import to_rgba
+
+    room = prepare_trial(PaperConfig(), seed=0, trial=0, with_skills=False).room
+    ax = F.plot_room(room).axes[0]
+    by_colour = {to_rgba(c.get_facecolor()[0]): c for c in ax.collections}
+    walls, obstacles = by_colour[to_rgba(F.WALL_COLOR)], by_colour[to_rgba(F.OBSTACLE_COLOR)]
+    n = room.size
+    assert len(walls.get_paths()) == 4 * (n + 1)  # the border of the (n + 2) x (n + 2) grid
+    assert len(obstacles.get_paths()) == len(room.obstacles) > 0
+    centres = sorted(tuple(np.round(p.vertices[:4].mean(axis=0), 6)) for p in obstacles.get_paths())
+    assert centres == sorted((float(x), float(y)) for x, y in room.obstacles)
+    assert ax.get_xlim() == (-0.5, n + 1.5) and ax.get_ylim() == (-0.5, n + 1.5)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 from cycler import cycler
+from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
@@ -262,15 +263,20 @@ def plot_room(
     """
     fig, ax = _new_axes(ax)
     n = room.size
-    for x in range(n + 2):
-        for y in range(n + 2):
-            if x in (0, n + 1) or y in (0, n + 1):
-                ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, color=WALL_COLOR, lw=0))
-    for x, y in room.obstacles:
-        ax.add_patch(
-            Rectangle(
-                (x - 0.45, y - 0.45), 0.9, 0.9, facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5
-            )
+    # The walls and the obstacles as two collections, not a patch per cell: the same
+    # picture without matplotlib's per-patch bookkeeping (the limits are set below).
+    walls = [
+        Rectangle((x - 0.5, y - 0.5), 1, 1)
+        for x in range(n + 2)
+        for y in range(n + 2)
+        if x in (0, n + 1) or y in (0, n + 1)
+    ]
+    ax.add_collection(PatchCollection(walls, color=WALL_COLOR, lw=0), autolim=False)
+    obstacles = [Rectangle((x - 0.45, y - 0.45), 0.9, 0.9) for x, y in room.obstacles]
+    if obstacles:
+        ax.add_collection(
+            PatchCollection(obstacles, facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5),
+            autolim=False,
         )
     ax.set_xticks(np.arange(0.5, n + 1, 1), minor=True)
     ax.set_yticks(np.arange(0.5, n + 1, 1), minor=True)
