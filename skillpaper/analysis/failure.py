@@ -100,10 +100,17 @@ def diagnostic_file(config: PaperConfig | None = None, scale=None, seed: int = 0
                     directory: Path | None = None) -> Path:  # fmt: skip
     """The cache file of ``diagnostic_run(config, scale, seed)`` (the book's parallel
     pre-computation, :mod:`skillpaper.book.book_runs`, asks whether it exists)."""
+    return _diagnostic_request(config, scale, seed, None, None, directory)[3]
+
+
+def _diagnostic_request(config, scale, seed, trials, experiments, directory):
+    """``(config, scale, request, path, key)`` of a diagnostic run: ``config`` (default: the
+    goal (15,1)) at ``scale``, its protocol request (checked) and its cache file."""
     config = PaperConfig().replace(**FAILING_GOAL) if config is None else config
-    config, scale, trials, experiments = at_scale(config, scale)
-    return _cache_path(run_request(config, ("proposed",), trials, experiments, seed), scale,
-                       directory)[0]  # fmt: skip
+    config, scale, trials, experiments = at_scale(config, scale, trials, experiments)
+    request = run_request(config, ("proposed",), trials, experiments, seed)
+    path, key = _cache_path(request, scale, directory)
+    return config, scale, request, path, key
 
 
 def diagnostic_run(
@@ -125,11 +132,10 @@ def diagnostic_run(
     protocol run with the same settings and seed, bit for bit (a test checks it)."""
     from skillpaper.engine.protocol import prepare_trial, run_experiment
 
-    config = PaperConfig().replace(**FAILING_GOAL) if config is None else config
-    config, scale, trials, experiments = at_scale(config, scale, trials, experiments)
-    request = run_request(config, ("proposed",), trials, experiments, seed)  # checked first
+    config, scale, request, path, key = _diagnostic_request(  # the request checked first
+        config, scale, seed, trials, experiments, directory
+    )
     trials, experiments = request["trials"], request["experiments"]
-    path, key = _cache_path(request, scale, directory)
     check_request(scale, request, path)  # the book's strict mode: a declared, computed run
     header = json.dumps({"key": key, "config": config.to_dict(), "seed": seed}, sort_keys=True)
     if path.exists():

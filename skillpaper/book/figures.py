@@ -51,6 +51,7 @@ __all__ = [
     "SMALLEST_TEXT",
     "book_style",
     "variant_name",
+    "add_patches",
     "plot_room",
     "plot_policy",
     "sensor_table",
@@ -226,6 +227,15 @@ def _path_cells(room: Room, path) -> np.ndarray:
     return arr.reshape(-1, 2)
 
 
+def add_patches(ax, patches, **style) -> None:
+    """Draw ``patches`` on ``ax`` as one collection in one ``style`` (PatchCollection
+    keywords), nothing if there are none: the same picture as a patch each, without
+    matplotlib's per-patch bookkeeping (seconds for a figure of many cells). The axes'
+    limits are not updated: the caller sets them."""
+    if patches:
+        ax.add_collection(PatchCollection(patches, **style), autolim=False)
+
+
 def plot_room(
     room: Room,
     ax=None,
@@ -263,21 +273,15 @@ def plot_room(
     """
     fig, ax = _new_axes(ax)
     n = room.size
-    # The walls and the obstacles as two collections, not a patch per cell: the same
-    # picture without matplotlib's per-patch bookkeeping (the limits are set below).
     walls = [
         Rectangle((x - 0.5, y - 0.5), 1, 1)
         for x in range(n + 2)
         for y in range(n + 2)
         if x in (0, n + 1) or y in (0, n + 1)
     ]
-    ax.add_collection(PatchCollection(walls, color=WALL_COLOR, lw=0), autolim=False)
+    add_patches(ax, walls, color=WALL_COLOR, lw=0)
     obstacles = [Rectangle((x - 0.45, y - 0.45), 0.9, 0.9) for x, y in room.obstacles]
-    if obstacles:
-        ax.add_collection(
-            PatchCollection(obstacles, facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5),
-            autolim=False,
-        )
+    add_patches(ax, obstacles, facecolor=OBSTACLE_COLOR, edgecolor="k", lw=0.5)
     ax.set_xticks(np.arange(0.5, n + 1, 1), minor=True)
     ax.set_yticks(np.arange(0.5, n + 1, 1), minor=True)
     ax.grid(which="minor", color="0.85", linewidth=0.5)

@@ -6,14 +6,13 @@ learning-curve figure, and the paper's methods in four rooms (at most four curve
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
 from skillpaper.analysis.rooms_example import OPTION_SETS, smoothed_curve
 
-from .figures import COLUMN_WIDTH
+from .figures import COLUMN_WIDTH, add_patches
 
 __all__ = ["value_panels", "learning_panels", "four_rooms_curves", "SET_COLORS"]
 
@@ -21,8 +20,6 @@ SET_COLORS = {"A": "#1b9e77", "H": "#d95f02", "A∪H": "#7570b3"}
 
 
 def _panel(ax, V, run, title):
-    # One collection of walls and one of disks, not a patch per cell: the same picture,
-    # drawn without matplotlib's per-patch bookkeeping (seconds a page of 18 panels).
     w = run.width
     walls, disks = [], []
     for s in range(w * w):
@@ -33,9 +30,8 @@ def _panel(ax, V, run, title):
         v = float(V[s])
         if v > 0:
             disks.append(Circle((x, y), 0.5 * np.sqrt(min(v, 1.0))))
-    for patches, color in ((walls, "0.35"), (disks, "#2b5797")):
-        if patches:
-            ax.add_collection(PatchCollection(patches, color=color, lw=0), autolim=False)
+    add_patches(ax, walls, color="0.35", lw=0)
+    add_patches(ax, disks, color="#2b5797", lw=0)
     gx, gy = run.goal
     ax.add_patch(Rectangle((gx - 0.5, gy - 0.5), 1, 1, fill=False, ec="#d7301f", lw=1.4))
     ax.set(xlim=(-0.5, w - 0.5), ylim=(-0.5, w - 0.5), aspect="equal", xticks=[], yticks=[])
