@@ -6,7 +6,8 @@
 #               on JOBS cores (pytest-xdist; the book's smoke runs computed first, in parallel)
 #   make book   build the executed Jupyter Book at paper scale into _build/html: the book's
 #               runs first (one parallel sweep on JOBS cores), then the notebooks (JOBS at
-#               once, into jupyter-book's execution cache), then Sphinx, which only reads
+#               once, into jupyter-book's execution cache), then Sphinx on JOBS cores, which
+#               only reads
 #   make bench  run the benchmarks, then report the book's run cost (runs, CPU s, wall on N cores)
 #   make clean  remove build and cache artefacts (keeps .venv); distclean also removes .venv
 
@@ -90,7 +91,8 @@ test: venv
 # strict mode a page that asks for any other run fails. Then the notebooks the execution
 # cache lacks are executed into it, JOBS at once (skillpaper.book.book_execute; a failing
 # notebook stops the build here), and Sphinx only reads them (the Data page,
-# `execution_mode: force`, is still executed by Sphinx).
+# `execution_mode: force`, is still executed by Sphinx), in JOBS processes:
+# skillpaper.book.book_html is `jupyter-book build . -W --keep-going` with Sphinx's jobs.
 book: venv
 	@fp=$$( { find skillpaper -name "*.py" -o -name "*.md" | LC_ALL=C sort | xargs cat; cat uv.lock; } | sha256sum | cut -c1-16); \
 	if [ "$$(cat _build/.package_fingerprint 2>/dev/null)" != "$$fp" ]; then \
@@ -101,8 +103,8 @@ book: venv
 	SKILLPAPER_SCALE=paper $(PY) -m skillpaper.book --workers $(JOBS) && \
 	echo "SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m skillpaper.book.book_execute --workers $(JOBS)" && \
 	SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m skillpaper.book.book_execute --workers $(JOBS) && \
-	echo "SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(VENV)/bin/jupyter-book build . -W --keep-going" && \
-	SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(VENV)/bin/jupyter-book build . -W --keep-going && \
+	echo "SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m skillpaper.book.book_html --workers $(JOBS)" && \
+	SKILLPAPER_SCALE=paper SKILLPAPER_BOOK_RUNS_STRICT=1 $(PY) -m skillpaper.book.book_html --workers $(JOBS) && \
 	echo "$$fp" > _build/.package_fingerprint
 
 # Needs the built book and Debian's chromium (installed by .ci/run).

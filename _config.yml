@@ -92,6 +92,7 @@ sphinx:
     house_docstrings: book/_ext   # renders the package's plain-text docstrings as valid RST
     source_downloads: book/_ext   # packs the source archive and the executed notebooks for the Data page
     no_thebe: book/_ext   # no thebe (Binder) configuration in the pages: the book has no live code
+    parallel_safe: book/_ext   # declares two extensions that do not say so parallel-safe: Sphinx runs on every core
   config:
     nb_render_markdown_format: myst   # Markdown outputs may use roles ({ref}, {term})
     numfig: false   # captions name the paper's figure numbers; no book-wide numbering
@@ -101,6 +102,9 @@ sphinx:
     bibtex_default_style: alpha     # author-initials+year labels, stable whatever the citation order
     html_theme_options:
       use_download_button: true
+      # the sidebar holds the current page's branch only: every page no longer carries all 96
+      # entries, which made drawing the sidebars a fifth of Sphinx's time
+      collapse_navbar: true
     html_static_path: [book/_static]   # the book's own CSS (phone layout: wide content scrolls in its box)
     html_css_files: [skillpaper.css]
     html_js_files: [skillpaper.js]   # wide tables take the full width at desktop size

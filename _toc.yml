@@ -71,6 +71,7 @@ parts:
           - file: book/api/book
             sections:
               - file: book/api/book/book_execute
+              - file: book/api/book/book_html
               - file: book/api/book/book_runs
               - file: book/api/book/curves
               - file: book/api/book/figures
