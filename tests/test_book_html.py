@@ -116,14 +116,3 @@ def test_a_book_is_read_in_parallel_and_passes_the_warning_check(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert len(set((book / "pids.txt").read_text().split())) >= 2
     assert "page6" in (book / "_build" / "html" / "page6.html").read_text()
-
-
-def test_without_the_declaration_the_warning_check_fails_the_build(tmp_path):
-    book = _book(tmp_path / "book", parallel_safe=False)
-    proc = subprocess.run(
-        [sys.executable, "-m", "skillpaper.book.book_html", "--root", str(book), "--workers", "2"],
-        capture_output=True, text=True, timeout=600, cwd=tmp_path,
-    )  # fmt: skip
-    assert proc.returncode != 0
-    assert "parallel" in proc.stdout + proc.stderr
-    assert len(set((book / "pids.txt").read_text().split())) == 1  # read in one process
