@@ -14,8 +14,9 @@ per document:
   the build finishes, in the main process.
 
 This extension loads both first and records the declaration their ``setup`` leaves out. An
-extension added later that declares nothing still makes Sphinx fall back and fail the build,
-and ``tests/test_book_html.py`` checks that the book's whole set of extensions allows both.
+extension added later that declares nothing still makes Sphinx fall back, which fails
+``make book``. ``tests/test_book_html.py`` checks that each of the two alone keeps Sphinx in
+one process and that with this extension a small book is read by more than one.
 """
 
 from __future__ import annotations

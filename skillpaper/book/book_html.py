@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import functools
 import os
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -69,7 +68,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers {args.workers}: must be >= 1")
-    sys.stdout.flush()
     return build(args.root, args.workers)
 
 
