@@ -13,7 +13,7 @@ from hypothesis.extra import numpy as hnp
 from scipy.spatial.distance import mahalanobis
 
 from skillpaper import generate_room, invariant_feature
-from skillpaper.engine.invariant_feature import half_split
+from skillpaper.engine.invariant_feature import half_split, invariant_features
 from skillpaper.engine.skills import feature_sequence
 
 
@@ -264,3 +264,28 @@ def test_grid_walk_features_agree_with_an_exact_reference():
 def test_bad_input(kwargs, message):
     with pytest.raises(ValueError, match=message):
         invariant_feature(**kwargs)
+
+
+@pytest.mark.parametrize("kw", [{}, {"singular_handling": "ridge", "ridge_eps": 1e-6},
+                                {"split": 2}])  # fmt: skip
+def test_a_batch_gives_each_sequence_the_bits_of_one_call(kw):
+    rng = np.random.default_rng(5)
+    xis = rng.normal(size=(40, 9, 2))
+    xis[3, :, 1] = 1.0  # a constant reading: the singular case
+    want = [invariant_feature(x, **kw) for x in xis]
+    got = invariant_features(xis, **kw)
+    assert got.shape == (40,) and got.tolist() == want  # bit for bit
+    assert invariant_features(xis[:0], **kw).shape == (0,)
+
+
+def test_a_batch_is_checked_like_one_call():
+    with pytest.raises(ValueError, match=r"shape \(k, n, d\).*got \(9, 2\)"):
+        invariant_features(np.zeros((9, 2)))
+    bad = np.zeros((3, 9, 2))
+    bad[2, 4, 0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        invariant_features(bad)
+    with pytest.raises(ValueError, match="split=8 must be in"):
+        invariant_features(np.zeros((3, 8, 2)), split=8)
+    with pytest.raises(ValueError, match="ridge_eps"):
+        invariant_features(np.zeros((3, 8, 2)), singular_handling="ridge", ridge_eps=0.0)

@@ -134,10 +134,13 @@ class GridPath:
         """``int64[T + 1, 2]``: the visited cells (x, y)."""
         return np.array([self.room.cell(s) for s in self.states], dtype=np.int64)
 
-    @property
+    @cached_property
     def xi(self) -> np.ndarray:
-        """``float64[T + 1, 2]``: xi = [xi_1; xi_2] at every visited cell (Sec. II)."""
-        return feature_sequence(self.room, self.states, self.metric, self.room.state(*self.start))
+        """``float64[T + 1, 2]``: xi = [xi_1; xi_2] at every visited cell (Sec. II); computed
+        once per path, read-only."""
+        xi = feature_sequence(self.room, self.states, self.metric, self.room.state(*self.start))
+        xi.flags.writeable = False
+        return xi
 
     @property
     def length(self) -> int:

@@ -25,7 +25,7 @@ from numba import njit
 
 from .records import PINV, RIDGE, SPLIT_CEIL, kernel_code
 
-__all__ = ["invariant_feature", "half_split"]
+__all__ = ["invariant_feature", "invariant_features", "half_split"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -152,16 +152,7 @@ def invariant_feature(
     arr = np.asarray(xi, dtype=np.float64)
     if arr.ndim != 2 or arr.shape[0] < 2 or arr.shape[1] < 1:
         raise ValueError(f"xi must have shape (n, d) with n >= 2 and d >= 1, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("xi must be finite")
-    n = arr.shape[0]
-    if split is None:
-        split = max(half_split(n), 1)
-    if not 1 <= split <= n - 1:
-        raise ValueError(f"split={split} must be in [1, {n - 1}] for n={n} readings")
-    mode = kernel_code("singular_handling", singular_handling)
-    if not ridge_eps > 0:
-        raise ValueError(f"ridge_eps={ridge_eps!r} must be > 0")
+    n, split, mode = _checked(arr, split, singular_handling, ridge_eps)
     return float(
         _invariant_feature(
             np.ascontiguousarray(arr),
@@ -172,3 +163,45 @@ def invariant_feature(
             float(rcond),
         )
     )
+
+
+def _checked(arr, split, singular_handling, ridge_eps) -> tuple[int, int, int]:
+    """``(n, split, mode)`` of readings ``arr`` (``(..., n, d)``), each argument checked."""
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("xi must be finite")
+    n = arr.shape[-2]
+    if split is None:
+        split = max(half_split(n), 1)
+    if not 1 <= split <= n - 1:
+        raise ValueError(f"split={split} must be in [1, {n - 1}] for n={n} readings")
+    mode = kernel_code("singular_handling", singular_handling)
+    if not ridge_eps > 0:
+        raise ValueError(f"ridge_eps={ridge_eps!r} must be > 0")
+    return n, int(split), mode
+
+
+def invariant_features(
+    xis,
+    split: int | None = None,
+    singular_handling: str = "pinv",
+    ridge_eps: float = 1e-3,
+    rcond: float = 1e-10,
+) -> np.ndarray:
+    """M of each of ``k`` sequences of the same length, eqs. (1)-(3): the values
+    :func:`invariant_feature` gives each, bit for bit, with the arguments checked once.
+
+    Parameters
+        xis: array of shape (k, n, d), ``k`` sequences of ``n`` readings, for example one
+            sequence under ``k`` affine maps.
+        split, singular_handling, ridge_eps, rcond: as :func:`invariant_feature`, for all.
+
+    Returns
+        array of shape (k,), each M >= 0 and finite.
+    """
+    arr = np.asarray(xis, dtype=np.float64)
+    if arr.ndim != 3 or arr.shape[1] < 2 or arr.shape[2] < 1:
+        raise ValueError(f"xis must have shape (k, n, d) with n >= 2 and d >= 1, got {arr.shape}")
+    n, split, mode = _checked(arr, split, singular_handling, ridge_eps)
+    arr = np.ascontiguousarray(arr)
+    eps, cut = float(ridge_eps), float(rcond)
+    return np.array([_invariant_feature(x, n, split, mode, eps, cut) for x in arr], dtype=float)

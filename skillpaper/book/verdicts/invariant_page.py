@@ -10,7 +10,7 @@ import pandas as pd
 
 from skillpaper.analysis import paths as P
 from skillpaper.engine.environment import RIGHT, Room
-from skillpaper.engine.invariant_feature import invariant_feature
+from skillpaper.engine.invariant_feature import invariant_feature, invariant_features
 
 __all__ = ["INVERSES", "RIDGE6", "RELATIONS", "HOLDS", "skill_paths", "fit_numbers",
            "invariance_study", "singular_study", "relations_study", "sweep_study",
@@ -52,13 +52,14 @@ def invariance_study(red, blue, shorter, longer, skills):
     walks = P.random_paths(np.random.default_rng(7), 200)
     test_paths = [red, blue, shorter, longer, *skills, *walks]
     maps = [P.random_affine(rng) for _ in range(200)]
+    moved = [np.stack([p.xi @ a.T + c for a, c in maps]) for p in test_paths]  # [map, t, i]
     rows = []
     for name, kw in INVERSES.items():
         worst = 0.0
-        for p in test_paths:
-            xi, m = p.xi, p.M(**kw)
-            for a, c in maps:
-                worst = max(worst, abs(invariant_feature(xi @ a.T + c, **kw) - m) / max(m, 1e-12))
+        for p, xis in zip(test_paths, moved, strict=True):
+            m = p.M(**kw)
+            change = float(np.max(np.abs(invariant_features(xis, **kw) - m)))
+            worst = max(worst, change / max(m, 1e-12))
         rows.append({"inverse": name, "largest relative change of M": worst})
     table = pd.DataFrame(rows)
     numbers = {
