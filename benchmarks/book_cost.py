@@ -2,12 +2,16 @@
 
 The book's runs are declared in :mod:`skillpaper.book.book_runs`; ``make book`` computes them in
 one parallel sweep (:func:`skillpaper.book.book_runs.fill`), which records the CPU seconds of each
-run (every thread of its process, :func:`time.process_time`) in the cache directory. This
-report reads that record, after computing (and so measuring) the runs the cache lacks; a run
-cached without a record (computed by a page) is computed again in a temporary directory:
+run (every thread of its process, :func:`time.process_time`) in the cache directory. The sweep
+also computes the book's tasks, the chapters' computations that are not protocol runs (the
+four-rooms example's studies, the failure chapter's diagnostic runs), and records theirs. This
+report reads that record, after computing (and so measuring) the runs and tasks the cache
+lacks; a run cached without a record (computed by a page) is computed again in a temporary
+directory, a task so cached is named as not measured (it writes only to the cache directory;
+deleting its file has the next report measure it):
 
-- the number of runs, per group (the shared run, the sweeps, the stress tests, ...);
-- their CPU seconds, in all and per group, and the largest runs;
+- the number of runs and tasks, per group (the shared run, the sweeps, the stress tests, ...);
+- their CPU seconds, in all and per group, and the largest ones;
 - the expected wall time of the sweep on N cores: the schedule :func:`fill` uses (the
   longest runs first, each on the next free core; a run longer than the others' share of the
   work gets every core's thread), simulated on the measured CPU seconds. It leaves out
@@ -20,8 +24,8 @@ cached without a record (computed by a page) is computed again in a temporary di
   and execution seconds with the load average. The notebooks are not executed here: the
   numbers are those of the last ``make book``.
 
-A new chapter declares its runs in :mod:`skillpaper.book.book_runs`; this report then shows what
-they add before the chapter lands. CPU seconds are inflated on a busy machine (shared caches,
+A new chapter declares its runs and tasks in :mod:`skillpaper.book.book_runs`; this report then
+shows what they add before the chapter lands. CPU seconds are inflated on a busy machine (shared caches,
 hyper-threads); the load average is given beside them.
 
 Options: ``--scale`` (default ``SKILLPAPER_SCALE``, else paper), ``--workers`` (processes of
@@ -38,7 +42,14 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-from skillpaper.book.book_runs import declared, fill, read_costs, read_last_fill
+from skillpaper.book.book_runs import (
+    BookTask,
+    declared,
+    declared_tasks,
+    fill,
+    read_costs,
+    read_last_fill,
+)
 from skillpaper.runs.cache import cache_dir
 from skillpaper.runs.scale import SCALES, current_scale
 
@@ -104,6 +115,9 @@ def book_cost(scale=None, workers: int | None = None, cores=(1, 2, 4, 8), direct
     directory = Path(directory if directory is not None else cache_dir())
     report = fill(scale, workers, directory)
     runs = declared(scale)
+    # fill computes the tasks only into the cache directory itself (cache_dir())
+    same = directory.resolve() == cache_dir().resolve()
+    tasks = declared_tasks(scale) if same else []
     costs = read_costs(scale, directory)
     missing = [r for r in runs if r.filename not in costs]  # cached by a page, not by fill
     if missing:
@@ -113,21 +127,24 @@ def book_cost(scale=None, workers: int | None = None, cores=(1, 2, 4, 8), direct
             fill(scale, workers, tmp, runs=missing)
             costs = {**costs, **read_costs(scale, tmp)}
     rows, unmeasured = [], []
-    for run in runs:
-        c = costs.get(run.filename)
+    for item in [*runs, *tasks]:
+        c = costs.get(item.filename)
         if c is None:
-            unmeasured.append(run.name)
+            unmeasured.append(item.name)
             continue
-        rows.append({"name": run.name, "group": run.group, "cpu_s": float(c["cpu_s"]),
-                     "wall_s": float(c["wall_s"]), "threads": int(c.get("threads", 1))})  # fmt: skip
-    groups = defaultdict(lambda: {"runs": 0, "cpu_s": 0.0})
+        kind = "task" if isinstance(item, BookTask) else "run"
+        rows.append({"name": item.name, "group": item.group, "kind": kind,
+                     "cpu_s": float(c["cpu_s"]), "wall_s": float(c["wall_s"]),
+                     "threads": int(c.get("threads", 1))})  # fmt: skip
+    groups = defaultdict(lambda: {"runs": 0, "tasks": 0, "cpu_s": 0.0})
     for r in rows:
-        groups[r["group"]]["runs"] += 1
+        groups[r["group"]][f"{r['kind']}s"] += 1
         groups[r["group"]]["cpu_s"] += r["cpu_s"]
-    cpu = [r["cpu_s"] for r in rows]
+    cpu = [r["cpu_s"] for r in rows]  # fill schedules runs and tasks together
     return {
         "scale": scale.describe(),
         "runs": len(runs),
+        "tasks": len(tasks),
         "measured": len(rows),
         "unmeasured": unmeasured,
         "cpu_s": float(sum(cpu)),
@@ -142,22 +159,24 @@ def book_cost(scale=None, workers: int | None = None, cores=(1, 2, 4, 8), direct
 
 def format_cost(cost: dict) -> str:
     lines = [
-        f"The book's runs, {cost['scale']}: {cost['runs']} runs, {cost['cpu_s']:.1f} CPU s "
-        f"({cost['measured']} measured)",
-        f"  {'group':<10}{'runs':>6}{'CPU s':>10}{'share':>8}",
+        f"The book's runs, {cost['scale']}: {cost['runs']} runs and {cost['tasks']} tasks, "
+        f"{cost['cpu_s']:.1f} CPU s ({cost['measured']} measured)",
+        f"  {'group':<10}{'runs':>6}{'tasks':>7}{'CPU s':>10}{'share':>8}",
     ]
     for name, g in sorted(cost["groups"].items(), key=lambda kv: -kv[1]["cpu_s"]):
         share = g["cpu_s"] / cost["cpu_s"] if cost["cpu_s"] else 0.0
-        lines.append(f"  {name:<10}{g['runs']:>6}{g['cpu_s']:>10.1f}{100 * share:>7.0f}%")
-    lines.append("  largest runs:")
+        lines.append(f"  {name:<10}{g['runs']:>6}{g['tasks']:>7}{g['cpu_s']:>10.1f}"
+                     f"{100 * share:>7.0f}%")  # fmt: skip
+    lines.append("  largest runs and tasks:")
     for r in cost["largest"]:
-        lines.append(f"    {r['cpu_s']:8.1f} CPU s  {r['name']} ({r['group']})")
+        lines.append(f"    {r['cpu_s']:8.1f} CPU s  {r['name']} ({r['group']}, {r['kind']})")
     if cost["unmeasured"]:
         lines.append(
-            f"  not measured: {len(cost['unmeasured'])} runs ({cost['unmeasured'][:3]} ...)"
+            f"  not measured: {len(cost['unmeasured'])} runs or tasks "
+            f"({cost['unmeasured'][:3]} ...)"
         )
     walls = ", ".join(f"{n} cores {w:.1f} s" for n, w in cost["expected_wall_s"].items())
-    lines.append(f"Expected wall time of the run sweep (measured CPU s, fill's schedule): {walls}")
+    lines.append(f"Expected wall time of the sweep (measured CPU s, fill's schedule): {walls}")
     last = cost["last_fill"]
     if last:
         cores = last["cpu_s"] / last["wall_s"] if last.get("wall_s") else 0.0

@@ -330,3 +330,66 @@ def test_a_task_is_computed_in_the_sweep_once_and_its_cost_recorded(tmp_path):
     out.write_text("kept")
     again = br._fill_once(SMOKE, 2, tmp_path, runs=[], tasks=[task])
     assert again.tasks == [] and out.read_text() == "kept"
+
+
+def test_the_cost_report_counts_the_tasks_beside_the_runs(tmp_path, monkeypatch):
+    """``make bench``'s report (benchmarks.book_cost) counts what the sweep computes: the
+    declared runs and the declared tasks, by group, in the CPU seconds and in the expected
+    wall time; a task whose file is cached without a cost record is named as not measured."""
+    from benchmarks import book_cost as bc
+
+    monkeypatch.setenv("SKILLPAPER_CACHE", str(tmp_path))  # the tasks write there
+    out, kept = tmp_path / "marker.txt", tmp_path / "kept.txt"
+    kept.write_text("cached by a page")
+    cfg = PaperConfig(n_skills=0)
+    monkeypatch.setattr(br, "GROUPS", {"tiny": lambda scale, seed: [
+        br.book_run("tiny", "tiny: Q-learning", cfg, ("q_learning",), scale)]})  # fmt: skip
+    monkeypatch.setattr(br, "TASK_GROUPS", {"t": lambda scale, seed: [
+        br.BookTask("t", "marker", "tests.test_book_runs:_write_marker",
+                    (("path", str(out)), ("text", "done")), out),
+        br.BookTask("t", "kept", "tests.test_book_runs:_write_marker",
+                    (("path", str(kept)), ("text", "again")), kept)]})  # fmt: skip
+    br._declared_cached.cache_clear()
+    try:
+        cost = bc.book_cost(SMOKE, workers=1, cores=(1, 2), directory=tmp_path)
+    finally:
+        br._declared_cached.cache_clear()
+    assert out.read_text() == "done 1" and kept.read_text() == "cached by a page"
+    assert (cost["runs"], cost["tasks"], cost["measured"]) == (1, 2, 2)
+    assert cost["unmeasured"] == ["kept"]
+    assert {k: (g["runs"], g["tasks"]) for k, g in cost["groups"].items()} == {
+        "tiny": (1, 0), "t": (0, 1)}  # fmt: skip
+    rows = {r["name"]: r for r in cost["largest"]}
+    assert set(rows) == {"tiny: Q-learning", "marker"} and rows["marker"]["kind"] == "task"
+    assert cost["cpu_s"] == pytest.approx(sum(r["cpu_s"] for r in rows.values()))
+    assert cost["expected_wall_s"][1] == pytest.approx(cost["cpu_s"])
+    text = bc.format_cost(cost)
+    assert "1 runs and 2 tasks" in text and "marker (t, task)" in text
+    assert "not measured: 1 runs or tasks (['kept'] ...)" in text
+
+
+def test_the_record_of_the_last_fill_covers_every_pass(tmp_path, monkeypatch):
+    """A fill whose list grows after a pass (as the remedy's test set does) records one last
+    fill: the runs of both passes, their CPU and wall seconds summed."""
+    monkeypatch.setenv("SKILLPAPER_CACHE", str(tmp_path))
+    first = br.book_run("a", "a: Q-learning", PaperConfig(n_skills=0), ("q_learning",), SMOKE)
+
+    def second(scale, seed):  # declared once the first is computed
+        if first.path(tmp_path).exists():
+            yield br.book_run("b", "b: Q-learning, beta 0.3", PaperConfig(n_skills=0, beta=0.3),
+                              ("q_learning",), scale)  # fmt: skip
+
+    monkeypatch.setattr(br, "GROUPS", {"a": lambda scale, seed: [first], "b": second})
+    monkeypatch.setattr(br, "TASK_GROUPS", {})
+    br._declared_cached.cache_clear()
+    try:
+        report = br.fill(SMOKE, 1, tmp_path)
+    finally:
+        br._declared_cached.cache_clear()
+    assert [r.name for r in report.computed] == ["a: Q-learning", "b: Q-learning, beta 0.3"]
+    last = br.read_last_fill(SMOKE, tmp_path)
+    assert last["computed"] == 2 and last["passes"] == 2 and last["declared"] == 2
+    assert last["cpu_s"] == pytest.approx(report.cpu_s, abs=2e-3) and last["cpu_s"] > 0
+    assert last["wall_s"] == pytest.approx(report.wall_s, rel=0.2)
+    costs = br.read_costs(SMOKE, tmp_path)
+    assert sum(c["cpu_s"] for c in costs.values()) == pytest.approx(last["cpu_s"], abs=2e-3)

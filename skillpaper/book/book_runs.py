@@ -549,7 +549,8 @@ def read_costs(scale: Scale | str | None = None, directory: Path | str | None = 
 def read_last_fill(scale: Scale | str | None = None, directory: Path | str | None = None) -> dict:
     """The summary of the last :func:`fill` at ``scale`` that computed something: runs
     computed, workers, wall and CPU seconds, the load average before and after, the date
-    (``{}`` without a record)."""
+    (``{}`` without a record). A fill of several passes (:func:`fill`) has one record: their
+    sums, and ``passes``."""
     directory = Path(directory if directory is not None else cache_dir())
     last = _read_ledger(_scale(scale), directory).get("last_fill", {})
     return last if isinstance(last, dict) else {}
@@ -766,20 +767,27 @@ def fill(
     """Compute every declared run the cache does not hold (:func:`_fill_once`). With the
     default ``runs`` (:func:`declared`) it computes in passes: a group may declare runs only
     once others are computed (the remedy's test set, declared after the pick on the
-    development set), so the list is read again after each pass that computed something."""
+    development set), so the list is read again after each pass that computed something.
+    The record of the last fill (:func:`read_last_fill`) is then that of all its passes."""
     if runs is not None:
         return _fill_once(scale, workers, directory, runs, progress)
+    scale = _scale(scale)
+    directory = Path(directory if directory is not None else cache_dir())
     # the tasks write to the cache directory itself (cache_dir()), never to another
-    same = directory is None or Path(directory).resolve() == cache_dir().resolve()
+    same = directory.resolve() == cache_dir().resolve()
     tasks = declared_tasks(scale) if same else []
-    reports = []
+    reports, records = [], []
     for _ in range(4):
         _declared_cached.cache_clear()
         reports.append(_fill_once(scale, workers, directory, None, progress, tasks))
         tasks = []  # computed in the first pass
+        if reports[-1].computed or reports[-1].tasks:  # the pass wrote its record
+            records.append(read_last_fill(scale, directory))
         if not reports[-1].computed:
             break
     _declared_cached.cache_clear()
+    if len(records) > 1:
+        _write_ledger(scale, directory, read_costs(scale, directory), _merged(records))
     last = reports[-1]
     return FillReport(
         last.runs,
@@ -789,6 +797,20 @@ def fill(
         last.workers,
         [t for rep in reports for t in rep.tasks],
     )
+
+
+def _merged(records: list[dict]) -> dict:
+    """One record of the last fill from those of its passes (oldest first): the runs and
+    tasks computed, wall and CPU seconds summed; the load before the first pass and after the
+    last; the last pass's date, workers and declared runs."""
+    if not all(records):  # a record that could not be written or read: the last as it is
+        return records[-1]
+    first, last = records[0], records[-1]
+    return {**last, "computed": sum(r.get("computed", 0) for r in records),
+            "tasks": sum(r.get("tasks", 0) for r in records),
+            "wall_s": round(sum(r.get("wall_s", 0.0) for r in records), 3),
+            "cpu_s": round(sum(r.get("cpu_s", 0.0) for r in records), 3),
+            "load_before": first.get("load_before"), "passes": len(records)}  # fmt: skip
 
 
 # --- command line ------------------------------------------------------------------------
