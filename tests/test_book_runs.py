@@ -4,6 +4,8 @@ refuses a run the list does not hold or the sweep did not compute."""
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pytest
 
@@ -339,45 +341,56 @@ def test_the_cost_report_counts_the_tasks_beside_the_runs(tmp_path, monkeypatch)
     from benchmarks import book_cost as bc
 
     monkeypatch.setenv("SKILLPAPER_CACHE", str(tmp_path))  # the tasks write there
-    out, kept = tmp_path / "marker.txt", tmp_path / "kept.txt"
-    kept.write_text("cached by a page")
-    cfg = PaperConfig(n_skills=0)
-    monkeypatch.setattr(br, "GROUPS", {"tiny": lambda scale, seed: [
-        br.book_run("tiny", "tiny: Q-learning", cfg, ("q_learning",), scale)]})  # fmt: skip
+    run = br.book_run("tiny", "tiny: Q-learning", PaperConfig(n_skills=0), ("q_learning",), SMOKE)
+    marker, kept = tmp_path / "marker.txt", tmp_path / "kept.txt"
+    monkeypatch.setattr(br, "GROUPS", {"tiny": lambda scale, seed: [run]})
     monkeypatch.setattr(br, "TASK_GROUPS", {"t": lambda scale, seed: [
-        br.BookTask("t", "marker", "tests.test_book_runs:_write_marker",
-                    (("path", str(out)), ("text", "done")), out),
-        br.BookTask("t", "kept", "tests.test_book_runs:_write_marker",
-                    (("path", str(kept)), ("text", "again")), kept)]})  # fmt: skip
+        br.BookTask("t", "marker", "tests.test_book_runs:_write_marker", (), marker),
+        br.BookTask("t", "kept", "tests.test_book_runs:_write_marker", (), kept)]})  # fmt: skip
+    # the sweep found everything computed; its ledger holds the run and one task
+    monkeypatch.setattr(bc, "fill", lambda *a, **k: br.FillReport([run], [], 0.0, 0.0, 1))
+    entry = lambda name, group, cpu: {"name": name, "group": group, "cpu_s": cpu,  # noqa: E731
+                                      "wall_s": cpu, "threads": 1}  # fmt: skip
+    br._write_ledger(SMOKE, tmp_path, {run.filename: entry(run.name, "tiny", 3.0),
+                                       "marker.txt": entry("marker", "t", 2.0)}, {})  # fmt: skip
     br._declared_cached.cache_clear()
     try:
         cost = bc.book_cost(SMOKE, workers=1, cores=(1, 2), directory=tmp_path)
+        elsewhere = bc.book_cost(SMOKE, workers=1, cores=(1,), directory=tmp_path / "other")
     finally:
         br._declared_cached.cache_clear()
-    assert out.read_text() == "done 1" and kept.read_text() == "cached by a page"
     assert (cost["runs"], cost["tasks"], cost["measured"]) == (1, 2, 2)
     assert cost["unmeasured"] == ["kept"]
-    assert {k: (g["runs"], g["tasks"]) for k, g in cost["groups"].items()} == {
-        "tiny": (1, 0), "t": (0, 1)}  # fmt: skip
-    rows = {r["name"]: r for r in cost["largest"]}
-    assert set(rows) == {"tiny: Q-learning", "marker"} and rows["marker"]["kind"] == "task"
-    assert cost["cpu_s"] == pytest.approx(sum(r["cpu_s"] for r in rows.values()))
-    assert cost["expected_wall_s"][1] == pytest.approx(cost["cpu_s"])
+    assert {k: (g["runs"], g["tasks"], g["cpu_s"]) for k, g in cost["groups"].items()} == {
+        "tiny": (1, 0, 3.0), "t": (0, 1, 2.0)}  # fmt: skip
+    assert [(r["name"], r["kind"]) for r in cost["largest"]] == [
+        ("tiny: Q-learning", "run"), ("marker", "task")]  # fmt: skip
+    assert cost["cpu_s"] == 5.0 and cost["expected_wall_s"] == {1: 5.0, 2: 3.5}  # 3 > 5 / 2: spread
     text = bc.format_cost(cost)
-    assert "1 runs and 2 tasks" in text and "marker (t, task)" in text
+    assert "1 runs and 2 tasks, 5.0 CPU s" in text and "marker (t, task)" in text
     assert "not measured: 1 runs or tasks (['kept'] ...)" in text
+    # the tasks are computed into the cache directory only: a report on another has none
+    assert elsewhere["tasks"] == 0 and elsewhere["unmeasured"] == [run.name]
+
+
+class _InProcess(ThreadPoolExecutor):
+    """A pool of threads in place of fill's worker processes (the same calls, no spawn)."""
+
+    def __init__(self, max_workers=None, mp_context=None):
+        super().__init__(max_workers)
 
 
 def test_the_record_of_the_last_fill_covers_every_pass(tmp_path, monkeypatch):
     """A fill whose list grows after a pass (as the remedy's test set does) records one last
     fill: the runs of both passes, their CPU and wall seconds summed."""
     monkeypatch.setenv("SKILLPAPER_CACHE", str(tmp_path))
-    first = br.book_run("a", "a: Q-learning", PaperConfig(n_skills=0), ("q_learning",), SMOKE)
+    monkeypatch.setattr(br, "ProcessPoolExecutor", _InProcess)
+    cfg = PaperConfig(n_skills=0, episodes=5)
+    first = br.book_run("a", "a: Q-learning", cfg, ("q_learning",), SMOKE)
 
     def second(scale, seed):  # declared once the first is computed
         if first.path(tmp_path).exists():
-            yield br.book_run("b", "b: Q-learning, beta 0.3", PaperConfig(n_skills=0, beta=0.3),
-                              ("q_learning",), scale)  # fmt: skip
+            yield br.book_run("b", "b: beta 0.3", cfg.replace(beta=0.3), ("q_learning",), scale)
 
     monkeypatch.setattr(br, "GROUPS", {"a": lambda scale, seed: [first], "b": second})
     monkeypatch.setattr(br, "TASK_GROUPS", {})
@@ -386,10 +399,10 @@ def test_the_record_of_the_last_fill_covers_every_pass(tmp_path, monkeypatch):
         report = br.fill(SMOKE, 1, tmp_path)
     finally:
         br._declared_cached.cache_clear()
-    assert [r.name for r in report.computed] == ["a: Q-learning", "b: Q-learning, beta 0.3"]
+    assert [r.name for r in report.computed] == ["a: Q-learning", "b: beta 0.3"]
     last = br.read_last_fill(SMOKE, tmp_path)
     assert last["computed"] == 2 and last["passes"] == 2 and last["declared"] == 2
     assert last["cpu_s"] == pytest.approx(report.cpu_s, abs=2e-3) and last["cpu_s"] > 0
-    assert last["wall_s"] == pytest.approx(report.wall_s, rel=0.2)
+    assert last["wall_s"] == pytest.approx(report.wall_s, abs=0.05)
     costs = br.read_costs(SMOKE, tmp_path)
     assert sum(c["cpu_s"] for c in costs.values()) == pytest.approx(last["cpu_s"], abs=2e-3)
