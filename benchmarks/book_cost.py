@@ -25,8 +25,8 @@ deleting its file has the next report measure it):
   numbers are those of the last ``make book``.
 
 A new chapter declares its runs and tasks in :mod:`skillpaper.book.book_runs`; this report then
-shows what they add before the chapter lands. CPU seconds are inflated on a busy machine (shared caches,
-hyper-threads); the load average is given beside them.
+shows what they add before the chapter lands. CPU seconds are inflated on a busy machine
+(shared caches, hyper-threads); the load average is given beside them.
 
 Options: ``--scale`` (default ``SKILLPAPER_SCALE``, else paper), ``--workers`` (processes of
 the sweep that computes missing runs), ``--cores 1,2,4,8`` (the N of the expected wall

@@ -365,7 +365,8 @@ def test_the_cost_report_counts_the_tasks_beside_the_runs(tmp_path, monkeypatch)
         "tiny": (1, 0, 3.0), "t": (0, 1, 2.0)}  # fmt: skip
     assert [(r["name"], r["kind"]) for r in cost["largest"]] == [
         ("tiny: Q-learning", "run"), ("marker", "task")]  # fmt: skip
-    assert cost["cpu_s"] == 5.0 and cost["expected_wall_s"] == {1: 5.0, 2: 3.5}  # 3 > 5 / 2: spread
+    # on 2 cores the run (3 CPU s, more than 5 / 2) is spread over both, then the task
+    assert cost["cpu_s"] == 5.0 and cost["expected_wall_s"] == {1: 5.0, 2: 3.5}
     text = bc.format_cost(cost)
     assert "1 runs and 2 tasks, 5.0 CPU s" in text and "marker (t, task)" in text
     assert "not measured: 1 runs or tasks (['kept'] ...)" in text
