@@ -45,8 +45,8 @@ from pathlib import Path
 from skillpaper.book.book_runs import (
     BookTask,
     declared,
-    declared_tasks,
     fill,
+    fill_tasks,
     read_costs,
     read_last_fill,
 )
@@ -115,9 +115,7 @@ def book_cost(scale=None, workers: int | None = None, cores=(1, 2, 4, 8), direct
     directory = Path(directory if directory is not None else cache_dir())
     report = fill(scale, workers, directory)
     runs = declared(scale)
-    # fill computes the tasks only into the cache directory itself (cache_dir())
-    same = directory.resolve() == cache_dir().resolve()
-    tasks = declared_tasks(scale) if same else []
+    tasks = fill_tasks(scale, directory)
     costs = read_costs(scale, directory)
     missing = [r for r in runs if r.filename not in costs]  # cached by a page, not by fill
     if missing:

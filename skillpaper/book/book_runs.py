@@ -95,6 +95,7 @@ __all__ = [
     "book_task_group",
     "TASK_GROUPS",
     "declared_tasks",
+    "fill_tasks",
     "GROUPS",
     "declared",
     "declared_paths",
@@ -464,6 +465,14 @@ def _scale(scale: Scale | str | None) -> Scale:
     return scale if isinstance(scale, Scale) else current_scale(scale)
 
 
+def fill_tasks(scale: Scale | str | None, directory: Path | str) -> list[BookTask]:
+    """The tasks :func:`fill` computes into ``directory``: every declared task when it is the
+    cache directory itself (:func:`~skillpaper.runs.cache.cache_dir`), where the tasks write
+    their files, else none."""
+    same = Path(directory).resolve() == cache_dir().resolve()
+    return declared_tasks(scale) if same else []
+
+
 def declared(scale: Scale | str | None = None, seed: int = BOOK_SEED) -> list[BookRun]:
     """Every run the book needs at ``scale`` (default :func:`current_scale`), each once (a
     run declared twice keeps its first group and every name), in declaration order."""
@@ -773,9 +782,7 @@ def fill(
         return _fill_once(scale, workers, directory, runs, progress)
     scale = _scale(scale)
     directory = Path(directory if directory is not None else cache_dir())
-    # the tasks write to the cache directory itself (cache_dir()), never to another
-    same = directory.resolve() == cache_dir().resolve()
-    tasks = declared_tasks(scale) if same else []
+    tasks = fill_tasks(scale, directory)
     reports, records = [], []
     for _ in range(4):
         _declared_cached.cache_clear()
